@@ -1,0 +1,22 @@
+#pragma once
+/// \file commands.h
+/// Subcommands of the `rfeps` executable. Each registers itself on the CLI11 app and returns the
+/// handle of its subcommand; main() runs whichever was selected.
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+
+namespace rfeps::app {
+
+/// A registered subcommand: CLI11 fills its options, `run` executes it (throws on error).
+struct Command {
+  CLI::App* sub = nullptr;
+  std::function<void()> run;
+};
+
+Command add_shapes_command(CLI::App& app);
+Command add_sample_command(CLI::App& app);
+
+}  // namespace rfeps::app

@@ -1,0 +1,12 @@
+add_library(rfeps_core
+  types.cpp
+  knn.cpp
+  spacing.cpp
+  normalize.cpp
+  atomic_file.cpp
+  log.cpp
+)
+add_library(rfeps::core ALIAS rfeps_core)
+target_link_libraries(rfeps_core
+  PUBLIC rfeps::options Eigen3::Eigen OpenMP::OpenMP_CXX
+  PRIVATE nanoflann::nanoflann CGAL::CGAL)

@@ -1,0 +1,7 @@
+add_library(rfeps_gt
+  shapes.cpp
+  features.cpp
+  sampling.cpp
+)
+add_library(rfeps::gt ALIAS rfeps_gt)
+target_link_libraries(rfeps_gt PUBLIC rfeps::core)

@@ -1,0 +1,55 @@
+#include "core/errors.h"
+#include "core/spacing.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace rfeps {
+namespace {
+
+// On an infinite square grid of spacing h the six nearest neighbours are 4 at h and 2 of the 4
+// diagonal ones at h*sqrt(2) (ties broken arbitrarily): delta = h (4 + 2 sqrt 2) / 6.
+// On a cubic grid the six nearest are the 6 axis neighbours: delta = h exactly.
+TEST(Spacing, CubicGridInteriorIsExactlyH) {
+  const double h = 0.01;
+  const int m = 20;
+  Points P(m * m * m, 3);
+  int r = 0;
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      for (int k = 0; k < m; ++k) P.row(r++) << i * h, j * h, k * h;
+  // Boundary points have fewer than 6 axis neighbours; check the closed form of the mean:
+  // a point with a missing axis neighbour takes a diagonal (h sqrt 2) instead.
+  double expected = 0;
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      for (int k = 0; k < m; ++k) {
+        int axis = 0;
+        for (int c : {i, j, k}) axis += (c > 0) + (c < m - 1);
+        expected += axis * h + (6 - axis) * h * std::sqrt(2.0);
+      }
+  expected /= 6.0 * m * m * m;
+  EXPECT_NEAR(average_spacing(P), expected, 1e-12);
+}
+
+TEST(Spacing, SquareGridClosedForm) {
+  const double h = 0.002;
+  const int m = 200;
+  Points P(m * m, 3);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) P.row(i * m + j) << i * h, j * h, 0.0;
+  const double interior = h * (4 + 2 * std::sqrt(2.0)) / 6.0;
+  // Boundary effects are O(1/m).
+  EXPECT_NEAR(average_spacing(P), interior, interior * 0.03);
+}
+
+TEST(Spacing, TooFewPointsThrows) {
+  Points P(6, 3);
+  P.setRandom();
+  EXPECT_THROW(average_spacing(P), InvalidInputError);
+  EXPECT_THROW(average_spacing(P, 0), InvalidInputError);
+}
+
+}  // namespace
+}  // namespace rfeps
