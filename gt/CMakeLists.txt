@@ -1,6 +1,4 @@
 add_library(rfeps_gt
-  shapes.cpp
-  features.cpp
   sampling.cpp
 )
 add_library(rfeps::gt ALIAS rfeps_gt)
