@@ -2,5 +2,6 @@ add_executable(rfeps
   main.cpp
   cmd_shapes.cpp
   cmd_sample.cpp
+  cmd_eval.cpp
 )
-target_link_libraries(rfeps PRIVATE rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(rfeps PRIVATE rfeps::eval rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)
