@@ -133,11 +133,18 @@ namespace {
 struct QueryState {
   const MeshData* impl;
   Eigen::Vector3d q;
-  double slack;  // absolute float-rounding allowance added to the query radius
+  const Eigen::Vector3d* normal = nullptr;  // reference normal for ties, or null
+  double slack;     // absolute float-rounding allowance added to the query radius
+  double tie_abs;   // absolute tolerance of a tie in squared distance
+  double min_d2 = std::numeric_limits<double>::infinity();  // exact minimum so far
+  // The chosen face (the minimum's face, or a better-aligned face tied with it).
   double best_d2 = std::numeric_limits<double>::infinity();
+  double best_align = -1;
   int best_face = -1;
   Eigen::Vector3d best_point = Eigen::Vector3d::Zero();
   Eigen::Vector3d best_bary = Eigen::Vector3d::Zero();
+
+  double tie_band() const { return min_d2 + 1e-9 * min_d2 + tie_abs; }
 };
 
 bool closest_point_callback(RTCPointQueryFunctionArguments* args) {
@@ -148,22 +155,38 @@ bool closest_point_callback(RTCPointQueryFunctionArguments* args) {
   const Eigen::Vector3d p =
       closest_point_on_triangle(s->q, impl->vertex(f, 0), impl->vertex(f, 1), impl->vertex(f, 2), bary);
   const double d2 = (s->q - p).squaredNorm();
-  bool better = d2 < s->best_d2;
-  if (!better && d2 == s->best_d2 && s->best_face >= 0) {
+  const bool deg_f = impl->degenerate[static_cast<std::size_t>(f)] != 0;
+  const double align = s->normal ? std::abs(s->normal->dot(impl->normals.row(f).transpose())) : 0.0;
+  bool take = false;
+  if (s->normal) {
+    // Choose by alignment among the faces tied (within rounding) with the minimum.
+    const bool new_min = d2 < s->min_d2;
+    if (new_min) s->min_d2 = d2;
+    if (d2 <= s->tie_band()) {
+      if (s->best_face < 0 || s->best_d2 > s->tie_band()) take = true;  // no valid choice yet
+      else if (align != s->best_align) take = align > s->best_align;
+      else take = d2 != s->best_d2 ? d2 < s->best_d2 : f < s->best_face;
+    }
+  } else if (d2 < s->best_d2) {
+    take = true;
+  } else if (d2 == s->best_d2 && s->best_face >= 0) {
     // Exact ties (a shared edge or vertex): prefer a face with a normal, then the lower index,
     // so the answer does not depend on the traversal order.
-    const bool deg_f = impl->degenerate[static_cast<std::size_t>(f)] != 0;
     const bool deg_b = impl->degenerate[static_cast<std::size_t>(s->best_face)] != 0;
-    better = deg_f != deg_b ? !deg_f : f < s->best_face;
+    take = deg_f != deg_b ? !deg_f : f < s->best_face;
   }
-  if (!better) return false;
-  s->best_d2 = d2;
-  s->best_face = f;
-  s->best_point = p;
-  s->best_bary = bary;
+  if (!s->normal) s->min_d2 = std::min(s->min_d2, d2);
+  if (take) {
+    s->best_d2 = d2;
+    s->best_align = align;
+    s->best_face = f;
+    s->best_point = p;
+    s->best_bary = bary;
+  }
   // Shrink the search sphere, conservatively: the BVH holds float copies of the vertices and
-  // compares in float, so keep every triangle whose double distance could still be <= best.
-  const double r = std::sqrt(d2) * (1.0 + 1e-5) + s->slack;
+  // compares in float, so keep every triangle whose double distance could still be within the
+  // tie band of the minimum.
+  const double r = std::sqrt(s->tie_band()) * (1.0 + 1e-5) + s->slack;
   const float rf = static_cast<float>(r);
   if (rf < args->query->radius) {
     args->query->radius = std::nextafter(rf, std::numeric_limits<float>::infinity());
@@ -231,13 +254,16 @@ ClosestPointIndex& ClosestPointIndex::operator=(ClosestPointIndex&&) noexcept = 
 const TriangleMesh& ClosestPointIndex::mesh() const { return impl_->data.mesh; }
 const Points& ClosestPointIndex::face_normals() const { return impl_->data.normals; }
 
-ClosestPoint ClosestPointIndex::query(const Eigen::Vector3d& q) const {
+ClosestPoint ClosestPointIndex::query(const Eigen::Vector3d& q, const Eigen::Vector3d* normal) const {
   if (!q.allFinite()) throw InvalidInputError("closest point query: the query point is NaN or Inf");
   QueryState s;
   s.impl = &impl_->data;
   s.q = q;
+  s.normal = normal;
+  const double scale = impl_->data.max_abs_coord + q.cwiseAbs().maxCoeff();
   // Float rounding of the vertices and of the query (2^-24 relative each), with margin.
-  s.slack = 8.0 * 0x1.0p-24 * (impl_->data.max_abs_coord + q.cwiseAbs().maxCoeff());
+  s.slack = 8.0 * 0x1.0p-24 * scale;
+  s.tie_abs = normal ? (1e-15 * scale) * (1e-15 * scale) : 0.0;
   RTCPointQuery pq;
   pq.x = static_cast<float>(q.x());
   pq.y = static_cast<float>(q.y());
@@ -252,15 +278,18 @@ ClosestPoint ClosestPointIndex::query(const Eigen::Vector3d& q) const {
     return closest_point_brute_force(impl_->data.mesh, q);
   }
   ClosestPoint r;
-  r.distance = std::sqrt(s.best_d2);
+  r.distance = std::sqrt(s.min_d2);
   r.point = s.best_point;
   r.face = s.best_face;
   r.bary = s.best_bary;
   return r;
 }
 
-ClosestPoints ClosestPointIndex::query_all(const Points& Q) const {
+ClosestPoints ClosestPointIndex::query_all(const Points& Q, const Points* normals) const {
   if (!Q.allFinite()) throw InvalidInputError("closest point queries: NaN or Inf in the query points");
+  if (normals && normals->rows() != Q.rows())
+    throw InvalidInputError("closest point queries: " + std::to_string(normals->rows()) + " normals for " +
+                            std::to_string(Q.rows()) + " query points");
   ClosestPoints out;
   const Eigen::Index n = Q.rows();
   out.distance.resize(static_cast<std::size_t>(n));
@@ -269,7 +298,13 @@ ClosestPoints ClosestPointIndex::query_all(const Points& Q) const {
   out.bary.resize(n, 3);
 #pragma omp parallel for schedule(dynamic, 512)
   for (Eigen::Index i = 0; i < n; ++i) {
-    const ClosestPoint c = query(Q.row(i).transpose());
+    ClosestPoint c;
+    if (normals) {
+      const Eigen::Vector3d n = normals->row(i).transpose();
+      c = query(Q.row(i).transpose(), &n);
+    } else {
+      c = query(Q.row(i).transpose());
+    }
     out.distance[static_cast<std::size_t>(i)] = c.distance;
     out.point.row(i) = c.point.transpose();
     out.face[static_cast<std::size_t>(i)] = c.face;

@@ -42,8 +42,12 @@ Eigen::Vector3d closest_point_on_segment(const Eigen::Vector3d& q, const Eigen::
                                          const Eigen::Vector3d& b, double& t);
 
 /// A BVH over a triangle mesh answering closest-point queries. Queries are const and
-/// thread-safe. Zero-area faces take part in distances (as segments or points); among faces at
-/// the same distance a non-degenerate one is preferred, so that its normal is meaningful.
+/// thread-safe. Zero-area faces take part in distances (as segments or points).
+/// Ties (the closest point lies on an edge or vertex shared by several faces): without a
+/// reference normal, a non-degenerate face is preferred, then the lowest index; with a reference
+/// normal n, the face whose normal maximizes |n . n_f| among the faces within rounding
+/// (relative 1e-9 in squared distance) of the minimum, so that the normal used for NC does not
+/// depend on the face order. `distance` is always the exact minimum.
 class ClosestPointIndex {
  public:
   /// Copies `mesh`. Throws InvalidInputError (naming `what`) on a mesh without faces, NaN/Inf
@@ -60,11 +64,13 @@ class ClosestPointIndex {
   const Points& face_normals() const;
 
   /// Closest point of one query (throws InvalidInputError when q is not finite).
-  ClosestPoint query(const Eigen::Vector3d& q) const;
+  /// `normal`: optional reference normal for breaking ties (see the class comment).
+  ClosestPoint query(const Eigen::Vector3d& q, const Eigen::Vector3d* normal = nullptr) const;
 
   /// Closest points of every row of Q (#Q by 3), OpenMP over the rows; results do not depend
-  /// on the number of threads. Throws InvalidInputError when Q holds NaN/Inf.
-  ClosestPoints query_all(const Points& Q) const;
+  /// on the number of threads. `normals`: optional #Q by 3 reference normals for ties.
+  /// Throws InvalidInputError when Q holds NaN/Inf or `normals` has another row count.
+  ClosestPoints query_all(const Points& Q, const Points* normals = nullptr) const;
 
   /// Only the distances of every row of Q (same as query_all(Q).distance, less memory).
   std::vector<double> distances(const Points& Q) const;

@@ -147,7 +147,7 @@ void one_way(const Side& from, const Side& to, const ClosestPointIndex* to_mesh,
       cosines[static_cast<std::size_t>(i)] = std::abs(Nf.row(i).dot(to.s->N.row(nr.index[static_cast<std::size_t>(i)])));
     dist = std::move(nr.distance);
   } else {
-    ClosestPoints cp = to_mesh->query_all(Pf);
+    ClosestPoints cp = to_mesh->query_all(Pf, &Nf);  // ties on creases: the best-aligned face
     const Points& FN = to_mesh->face_normals();
     for (Eigen::Index i = 0; i < n; ++i)
       cosines[static_cast<std::size_t>(i)] = std::abs(Nf.row(i).dot(FN.row(cp.face[static_cast<std::size_t>(i)])));

@@ -90,6 +90,30 @@ TEST(ClosestPointIndex, CubeDistancesAreAnalytic) {
   EXPECT_TRUE(idx.face_normals().row(c.face).isApprox(Eigen::RowVector3d(0, 0, 1)));
 }
 
+// On a crease the closest point belongs to several faces; a reference normal picks the
+// best-aligned one whatever the face order, and the distance stays the exact minimum.
+TEST(ClosestPointIndex, ReferenceNormalBreaksTiesOnCreases) {
+  TriangleMesh cube = test::make_cube(1.0, 2);
+  const Eigen::Vector3d q(0.6, 0.6, 0.1), nx(1, 0, 0), ny(0, -1, 0);
+  for (int flip = 0; flip < 2; ++flip) {
+    const ClosestPointIndex idx(cube);
+    const ClosestPoint a = idx.query(q, &nx), b = idx.query(q, &ny);
+    EXPECT_NEAR(a.distance, std::hypot(0.1, 0.1), 1e-15);
+    EXPECT_EQ(a.distance, b.distance);
+    EXPECT_TRUE(idx.face_normals().row(a.face).isApprox(Eigen::RowVector3d(1, 0, 0))) << flip;
+    EXPECT_TRUE(idx.face_normals().row(b.face).isApprox(Eigen::RowVector3d(0, 1, 0))) << flip;
+    // No tie: the strictly closer face wins whatever the normal.
+    const ClosestPoint c = idx.query({0.6, 0.45, 0.1}, &ny);
+    EXPECT_NEAR(c.distance, 0.1, 1e-15);
+    EXPECT_TRUE(idx.face_normals().row(c.face).isApprox(Eigen::RowVector3d(1, 0, 0)));
+    cube.F = cube.F.colwise().reverse().eval();  // reverse the face order and try again
+  }
+  // Normals are checked against the queries.
+  const ClosestPointIndex idx(cube);
+  const Points Q = Points::Zero(4, 3), N = Points::Zero(3, 3);
+  EXPECT_THROW(idx.query_all(Q, &N), InvalidInputError);
+}
+
 TEST(ClosestPointIndex, ResultsIndependentOfThreadCount) {
   const TriangleMesh m = test::random_soup(500, 4);
   const ClosestPointIndex idx(m);

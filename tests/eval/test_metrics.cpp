@@ -216,6 +216,15 @@ TEST(CubeScaled, SurfaceModeMatchesClosedForm) {
   EXPECT_NEAR(m.cd_gt_to_rec, 0.005 * 0.005, 1e-15);  // every GT sample is exactly 0.005 inside
   EXPECT_EQ(m.f1, 0.0);                                // all distances >= 0.005 > 0.003
   EXPECT_EQ(m.mode, DistanceMode::Surface);
+  // Surface-mode NC uses the closest face best aligned with the sample where the closest point
+  // is on a crease, so the axis-aligned pair agrees perfectly, whatever the face order.
+  EXPECT_EQ(m.nc, 1.0);
+  TriangleMesh R2 = R;
+  R2.F = R.F.colwise().reverse().eval();
+  in.reconstruction = &R2;
+  EXPECT_EQ(evaluate(in, p).reconstruction->cd, m.cd);
+  EXPECT_EQ(evaluate(in, p).reconstruction->nc, 1.0);
+  in.reconstruction = &R;
   // Unit-diagonal normalization scales lengths by 1/sqrt(3): CD by 1/3.
   p.normalization = Normalization::UnitDiagonal;
   EXPECT_NEAR(evaluate(in, p).reconstruction->cd, scaled_cube_cd(1.0, 1.01) / 3, 0.01 * scaled_cube_cd(1.0, 1.01) / 3);
