@@ -5,6 +5,10 @@ add_library(rfeps_core
   normalize.cpp
   atomic_file.cpp
   log.cpp
+  io.cpp
+  io_ply.cpp
+  io_mesh_formats.cpp
+  io_cgal.cpp
 )
 add_library(rfeps::core ALIAS rfeps_core)
 target_link_libraries(rfeps_core
