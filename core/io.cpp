@@ -47,12 +47,12 @@ const char* kCloudExts = ".ply, .xyz, .xyzn, .pwn";
 const char* kMeshExts = ".ply, .off, .obj, .stl";
 
 [[noreturn]] void bad_extension(const std::string& path, const std::string& ext, bool want_cloud) {
-  const std::string e = ext.empty() ? std::string("no extension") : "extension '." + ext + "'";
+  const std::string e = ext.empty() ? std::string("no file extension") : "unknown extension '." + ext + "'";
   if (want_cloud && is_mesh_ext(ext))
     fail(path, "." + ext + " is a mesh format, not a point cloud format (point clouds: " + kCloudExts + ")");
   if (!want_cloud && is_cloud_ext(ext))
     fail(path, "." + ext + " is a point cloud format, not a mesh format (meshes: " + kMeshExts + ")");
-  fail(path, "unknown " + e + " (" + (want_cloud ? "point clouds: " + std::string(kCloudExts)
+  fail(path, e + " (" + (want_cloud ? "point clouds: " + std::string(kCloudExts)
                                                   : "meshes: " + std::string(kMeshExts)) + ")");
 }
 

@@ -10,6 +10,7 @@
 
 #include "core/io_internal.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -101,7 +102,7 @@ TriangleMesh read_off(const std::string& path, const std::string& data) {
   if (nf == 0) fail(path, "OFF file has no faces: it is a point set, not a mesh");
 
   std::vector<std::array<double, 3>> V;
-  V.reserve(nv);
+  V.reserve(std::min(nv, data.size() / 6));  // a vertex line has at least 6 bytes
   for (std::size_t i = 0; i < nv; ++i) {
     if (!next_content())
       fail(path, "file ends after " + std::to_string(i) + " of " + std::to_string(nv) +
@@ -110,7 +111,7 @@ TriangleMesh read_off(const std::string& path, const std::string& data) {
     V.push_back(read_xyz(path, t, lines.line_number(), ("vertex " + std::to_string(i)).c_str()));
   }
   std::vector<Tri> F;
-  F.reserve(nf);
+  F.reserve(std::min(nf, data.size() / 8));
   std::vector<int> poly;
   for (std::size_t f = 0; f < nf; ++f) {
     if (!next_content())
@@ -305,20 +306,16 @@ TriangleMesh read_stl(const std::string& path, const std::string& data) {
     if (n == 0) fail(path, "binary STL file has no triangles");
     return read_stl_binary(path, data, n);
   }
-  if (starts_with_solid(data)) {
-    try {
-      return read_stl_ascii(path, data);
-    } catch (const InvalidInputError& e) {
-      if (size < 84) throw;
-      throw InvalidInputError(std::string(e.what()) + " (not a binary STL either: size " + std::to_string(size) +
-                              " bytes, but its triangle count " + std::to_string(n) + " needs " +
-                              std::to_string(expected) + ")");
-    }
-  }
-  if (size < 84) fail(path, "too short for a binary STL (" + std::to_string(size) + " bytes, header needs 84)");
+  // ASCII unless the bytes say otherwise: binary STL headers may also begin with "solid", but a
+  // binary file practically always holds NUL bytes (count, attribute words), text never does.
+  const bool has_nul = data.find('\0') != std::string::npos;
+  if (starts_with_solid(data) && !has_nul) return read_stl_ascii(path, data);
+  const std::string not_ascii = starts_with_solid(data) ? "" : "; it does not begin with 'solid', so it is not ASCII STL";
+  if (size < 84)
+    fail(path, "too short for a binary STL (" + std::to_string(size) + " bytes, header needs 84)" + not_ascii);
   fail(path, "binary STL size " + std::to_string(size) + " bytes does not match its triangle count " +
                  std::to_string(n) + " (expected 84 + 50 * " + std::to_string(n) + " = " + std::to_string(expected) +
-                 " bytes)");
+                 " bytes)" + not_ascii);
 }
 
 }  // namespace rfeps::io_internal

@@ -18,6 +18,7 @@
 #include "core/atomic_file.h"
 #include "core/io_internal.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -241,7 +242,11 @@ std::string short_of(const std::string& elem, std::size_t got, std::size_t want)
 
 void set_label(const std::string& path, Body& b, std::size_t i, double v) {
   if (!(v >= 0 && v <= 255) || v != std::floor(v))
-    fail(path, "vertex " + std::to_string(i) + " has label " + std::to_string(v) + ", not an integer in 0..255");
+  {
+    std::string t;
+    append_double(t, v);
+    fail(path, "vertex " + std::to_string(i) + " has label " + t + ", not an integer in 0..255");
+  }
   b.labels[i] = static_cast<std::uint8_t>(v);
 }
 
@@ -254,6 +259,14 @@ void add_polygon(const std::string& path, Body& b, std::size_t f, const std::vec
       fail(path, "face " + std::to_string(f) + " has vertex index " + std::to_string(v) + " out of range");
   for (std::size_t k = 1; k + 1 < poly.size(); ++k)
     b.tris.push_back({static_cast<int>(poly[0]), static_cast<int>(poly[k]), static_cast<int>(poly[k + 1])});
+}
+
+/// Rows to allocate for `e`: its count, capped by the number of complete records that
+/// `remaining` bytes can hold when each needs at least `min_record` bytes. A truncated file then
+/// fails with "file ends after k of n" before a row beyond the cap is written, and an absurd
+/// count in a small file allocates nothing large.
+std::size_t rows_to_allocate(const Element& e, std::size_t remaining, std::size_t min_record) {
+  return min_record == 0 ? e.count : std::min(e.count, remaining / min_record);
 }
 
 /// Copies the decoded scalar values `vals` (one per vertex property) of vertex `i` into `b`.
@@ -325,10 +338,13 @@ void read_binary_body(const std::string& path, const std::string& data, const He
     VertexLayout L;
     std::vector<double> vals(e.props.size(), 0.0);
     if (is_vertex) {
+      std::size_t min_rec = 0;
+      for (const auto& pr : e.props) min_rec += ptype_size(pr.is_list ? pr.count_type : pr.type);
+      const auto rows = rows_to_allocate(e, static_cast<std::size_t>(end - p), min_rec);
       L = vertex_layout(path, e, w);
-      b.P.resize(static_cast<Eigen::Index>(e.count), 3);
-      if (L.nx >= 0) b.N.resize(static_cast<Eigen::Index>(e.count), 3);
-      if (L.label >= 0) b.labels.assign(e.count, 0);
+      b.P.resize(static_cast<Eigen::Index>(rows), 3);
+      if (L.nx >= 0) b.N.resize(static_cast<Eigen::Index>(rows), 3);
+      if (L.label >= 0) b.labels.assign(rows, 0);
     }
     for (std::size_t i = 0; i < e.count; ++i) {
       for (std::size_t k = 0; k < e.props.size(); ++k) {
@@ -405,10 +421,12 @@ void read_ascii_body(const std::string& path, const std::string& data, const Hea
     VertexLayout L;
     int fl = -1;
     if (is_vertex) {
+      // Each property needs at least one character and one separator.
+      const auto rows = rows_to_allocate(e, data.size() - h.body_offset + 1, 2 * e.props.size());
       L = vertex_layout(path, e, w);
-      b.P.resize(static_cast<Eigen::Index>(e.count), 3);
-      if (L.nx >= 0) b.N.resize(static_cast<Eigen::Index>(e.count), 3);
-      if (L.label >= 0) b.labels.assign(e.count, 0);
+      b.P.resize(static_cast<Eigen::Index>(rows), 3);
+      if (L.nx >= 0) b.N.resize(static_cast<Eigen::Index>(rows), 3);
+      if (L.label >= 0) b.labels.assign(rows, 0);
       rec.resize(e.props.size());
     }
     if (is_face) {

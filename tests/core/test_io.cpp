@@ -454,7 +454,7 @@ TEST_F(IoTest, UnknownExtension) {
   expect_error<InvalidInputError>([&] { read_point_cloud(f); }, f, "unknown extension '.foo'");
   expect_error<InvalidInputError>([&] { read_mesh(f); }, f, "unknown extension '.foo'");
   const std::string n = path("noext");
-  expect_error<InvalidInputError>([&] { write_point_cloud(n, random_cloud(3, false, false)); }, n, "no extension");
+  expect_error<InvalidInputError>([&] { write_point_cloud(n, random_cloud(3, false, false)); }, n, "no file extension");
   expect_error<InvalidInputError>([&] { write_mesh(path("m.vrml"), octahedron()); }, "m.vrml", "unknown extension");
   expect_error<InvalidInputError>([&] { write_feature_curves(path("c.ply"), FeatureCurves{}); }, "c.ply", ".obj");
   EXPECT_EQ(file_extension("/a/b.c/Mesh.OBJ"), "obj");
@@ -514,6 +514,28 @@ TEST_F(IoTest, FileShorterThanHeader) {
   expect_error<InvalidInputError>([&] { read_mesh(g); }, g, "fewer than 3 vertex indices");
   const std::string h = write_raw("h.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n");
   expect_error<InvalidInputError>([&] { read_mesh(h); }, h, "file ends inside a facet");
+  // Absurd counts are refused before anything is allocated for them.
+  const std::string big = "ply\nformat ascii 1.0\nelement vertex 1000000000000\nproperty float x\n"
+                          "property float y\nproperty float z\nend_header\n0 0 0\n";
+  const std::string i = write_raw("i.ply", big);
+  expect_error<InvalidInputError>([&] { read_point_cloud(i); }, i, "after 1 of 1000000000000 'vertex'");
+  std::string bb = "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
+                   "property float y\nproperty float z\nproperty list uchar int junk\nend_header\n";
+  bb += std::string(13, '\0');
+  const std::string j = write_raw("j.ply", bb);
+  expect_error<InvalidInputError>([&] { read_point_cloud(j); }, j, "after 1 of 4000000000 'vertex'");
+  const std::string k = write_raw("k.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n"
+                                           "property float x\nproperty float y\nproperty float z\nend_header\n" +
+                                               std::string(24, '\0'));
+  expect_error<InvalidInputError>([&] { read_point_cloud(k); }, k, "after 2 of 4000000000 'vertex'");
+  const std::string l = write_raw("l.off", "OFF\n2000000000 2000000000 0\n0 0 0\n");
+  expect_error<InvalidInputError>([&] { read_mesh(l); }, l, "after 1 of 2000000000 vertices");
+}
+
+TEST_F(IoTest, DirectoryInsteadOfFile) {
+  fs::create_directories(path("d.ply"));
+  expect_error<IoError>([&] { read_point_cloud(path("d.ply")); }, "d.ply", "is a directory");
+  expect_error<IoError>([&] { read_mesh(path("d.ply")); }, "d.ply", "is a directory");
 }
 
 TEST_F(IoTest, NanAndInfCoordinates) {
@@ -588,11 +610,11 @@ TEST_F(IoTest, BinaryStlSizeMismatch) {
   expect_error<InvalidInputError>([&] { read_mesh(a); }, a, "binary STL size 477 bytes does not match its triangle count 8");
   const std::string b = write_raw("b.stl", s + "xx");
   expect_error<InvalidInputError>([&] { read_mesh(b); }, b, "expected 84 + 50 * 8 = 484 bytes");
-  // A binary STL whose header starts with "solid" but whose size is off: both diagnoses are given.
+  // A binary STL whose header starts with "solid" but whose size is off is still diagnosed as binary.
   std::string t = "solid";
   t += s.substr(5, s.size() - 5 - 50);
   const std::string c = write_raw("c.stl", t);
-  expect_error<InvalidInputError>([&] { read_mesh(c); }, c, "not a binary STL either");
+  expect_error<InvalidInputError>([&] { read_mesh(c); }, c, "binary STL size 434 bytes does not match");
 }
 
 TEST_F(IoTest, BadLabels) {
@@ -633,6 +655,62 @@ TEST_F(IoTest, FailedWritesLeaveNoFile) {
   EXPECT_EQ(fs::file_size(path("keep.ply")), size);
   EXPECT_EQ(read_point_cloud(path("keep.ply")).size(), 20);
   EXPECT_EQ(file_count(), 1u);
+}
+
+std::string slurp(const std::string& f) {
+  std::ifstream is(f, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(is), {});
+}
+
+// Every truncation and random byte corruption of a valid file either reads (ASCII files cut at a
+// line end are still well formed) or throws InvalidInputError; nothing else (no crash, no
+// bad_alloc, no other exception). Run under the sanitizer build this also checks memory safety.
+TEST_F(IoTest, TruncatedOrCorruptedFilesFailCleanly) {
+  const PointCloud c = random_cloud(6, true, true);
+  write_point_cloud(path("c.ply"), c);
+  write_point_cloud(path("a.ply"), c, PlyEncoding::Ascii);
+  write_point_cloud(path("c.xyzn"), c);
+  const TriangleMesh m = octahedron();
+  write_mesh(path("m.ply"), m);
+  write_mesh(path("n.ply"), m, PlyEncoding::Ascii);
+  write_mesh(path("m.off"), m);
+  write_mesh(path("m.obj"), m);
+  write_mesh(path("m.stl"), m);
+  write_mesh(path("n.stl"), m, PlyEncoding::Ascii);
+  FeatureCurves fc;
+  fc.curves.push_back(m.V.topRows(4));
+  write_feature_curves(path("f.obj"), fc);
+  std::mt19937 rng(11);
+  int failures = 0, reads = 0;
+  const auto attempt = [&](const std::string& name, const std::string& bytes, int kind) {
+    const std::string f = write_raw("t_" + name, bytes);
+    try {
+      if (kind == 0) read_point_cloud(f);
+      else if (kind == 1) read_mesh(f);
+      else read_feature_curves(f);
+      ++reads;
+    } catch (const InvalidInputError&) {
+      ++failures;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << name << ": unexpected exception " << e.what();
+    }
+  };
+  const std::vector<std::pair<std::string, int>> files = {{"c.ply", 0}, {"a.ply", 0}, {"c.xyzn", 0}, {"m.ply", 1},
+                                                          {"n.ply", 1}, {"m.off", 1}, {"m.obj", 1}, {"m.stl", 1},
+                                                          {"n.stl", 1}, {"f.obj", 2}};
+  for (const auto& [name, kind] : files) {
+    const std::string full = slurp(path(name));
+    for (std::size_t len = 1; len < full.size(); len += 1 + len / 16) attempt(name, full.substr(0, len), kind);
+    for (int rep = 0; rep < 200; ++rep) {
+      std::string bad = full;
+      for (int k = 0; k < 3; ++k) bad[rng() % bad.size()] = static_cast<char>(rng() % 256);
+      attempt(name, bad, kind);
+    }
+  }
+  RecordProperty("refused", failures);
+  RecordProperty("read", reads);
+  EXPECT_GT(failures, 1000);  // most damaged files are refused
+  EXPECT_GT(reads, 0);        // and some (a changed digit, an ASCII cut at a line end) still read
 }
 
 TEST_F(IoTest, BinaryPly100kIsFast) {
