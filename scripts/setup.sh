@@ -17,6 +17,7 @@ PACKAGES=(
   libtbb-dev           # required by Embree's and Open3D's CMake packages
   nlohmann-json3-dev   # JSON configs and reports
   libcli11-dev         # command line
+  libyaml-cpp-dev      # ABC feature files (.yml) in the ground truth
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # benchmarks
   python3 python3-matplotlib # bench table and plot script
