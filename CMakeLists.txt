@@ -55,7 +55,8 @@ target_include_directories(rfeps_options INTERFACE ${PROJECT_SOURCE_DIR})
 # Modules
 add_subdirectory(core)      # rfeps::core      types, kd-tree, spacing, normalization, I/O
 add_subdirectory(gt)        # rfeps::gt        built-in CAD shapes, feature curves, sampling, noise
-# (modules are added here as they land: eval, pipeline, config, app)
+add_subdirectory(app)       # rfeps            the command-line front end
+# (modules are added here as they land: eval, pipeline, config, batch)
 
 if(RFEPS_BUILD_TESTS)
   enable_testing()
