@@ -1,13 +1,14 @@
 // `rfeps eval --gt MESH [--mesh MESH] [--points CLOUD] [--features CURVES] --out JSON`
 // Evaluates a reconstruction and/or a consolidated point set against a GT mesh with the
 // conventions of METRICS.md, writes the JSON report (eval/REPORT_SCHEMA.md) atomically and
-// prints a short summary.
+// prints a short summary. The GT feature curves (for OECD) come from --features, else from
+// gt::load_ground_truth (an ABC .yml beside the mesh, else dihedral angles > --feature-angle).
 #include "app/commands.h"
 #include "core/errors.h"
 #include "core/io.h"
-#include "core/log.h"
 #include "eval/metrics.h"
 #include "eval/report.h"
+#include "gt/features.h"
 
 #include <iostream>
 #include <memory>
@@ -21,6 +22,7 @@ Command add_eval_command(CLI::App& app) {
     std::string mode = "samples";
     std::string normalization = "unit_diagonal";
     eval::EvalParams params;
+    double feature_angle = 30.0;
     bool ocd_unsquared = false, no_ceiling = false, no_health = false, quiet = false;
   };
   auto o = std::make_shared<Opts>();
@@ -32,7 +34,13 @@ Command add_eval_command(CLI::App& app) {
   sub->add_option("--mesh", o->mesh, "Reconstructed mesh to evaluate");
   sub->add_option("--points", o->points, "Consolidated point set to evaluate (OCD, OECD)");
   sub->add_option("--features", o->features,
-                  "GT feature curves as a polyline OBJ (for OECD; in the GT mesh's frame)");
+                  "GT feature curves as a polyline OBJ (for OECD; in the GT mesh's frame). Default: "
+                  "the ABC .yml beside the GT mesh, else its dihedral edges");
+  sub->add_option("--feature-angle", o->feature_angle,
+                  "Dihedral angle (degrees from flat) above which a GT edge is a feature, when "
+                  "the curves come from dihedral angles")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 179.999));
   sub->add_option("--out", o->out, "Output JSON report")->required();
   sub->add_option("--mode", o->mode, "Distance mode of CD/F1/NC: samples (published) or surface (exact)")
       ->capture_default_str()
@@ -73,25 +81,31 @@ Command add_eval_command(CLI::App& app) {
             params.health = !o->no_health;
             params.validate();
 
-            const TriangleMesh gt = read_mesh(o->gt);
+            eval::ReportInputs info{o->gt, o->mesh, o->points, ""};
+            TriangleMesh gt_mesh;
+            FeatureCurves curves;  // needed for OECD only
+            if (o->points.empty()) {
+              gt_mesh = read_mesh(o->gt);
+            } else if (!o->features.empty()) {
+              gt_mesh = read_mesh(o->gt);
+              curves = read_feature_curves(o->features);
+              info.features_source = "file:" + o->features;
+            } else {
+              gt::GroundTruth g = gt::load_ground_truth(o->gt, o->feature_angle);
+              gt_mesh = std::move(g.mesh);
+              curves = std::move(g.features);
+              info.features_source = g.feature_source;
+            }
             std::optional<TriangleMesh> rec;
             if (!o->mesh.empty()) rec = read_mesh(o->mesh);
             std::optional<Points> pts;
             if (!o->points.empty()) pts = read_point_cloud(o->points).P;
-            std::optional<FeatureCurves> curves;
-            eval::ReportInputs info{o->gt, o->mesh, o->points, ""};
-            if (!o->features.empty()) {
-              curves = read_feature_curves(o->features);
-              info.features_source = "file:" + o->features;
-            } else if (pts) {
-              log_warning("eval: no --features given, OECD is not computed");
-            }
 
             eval::EvalInputs in;
-            in.gt = &gt;
+            in.gt = &gt_mesh;
             in.reconstruction = rec ? &*rec : nullptr;
             in.points = pts ? &*pts : nullptr;
-            in.gt_features = curves ? &*curves : nullptr;
+            in.gt_features = o->points.empty() ? nullptr : &curves;
             const eval::EvalResult result = eval::evaluate(in, params);
             eval::write_report(o->out, result, info);
             if (!o->quiet) std::cout << eval::format_summary(result) << "report -> " << o->out << '\n';

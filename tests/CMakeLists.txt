@@ -14,4 +14,5 @@ function(rfeps_add_test name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(gt)
 add_subdirectory(eval)
