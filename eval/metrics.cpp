@@ -380,12 +380,15 @@ EvalResult evaluate(const EvalInputs& in, const EvalParams& params) {
   const Stopwatch total;
 
   // Normalization fitted to the GT and applied to everything (METRICS.md "Normalization").
-  res.transform = fit_normalization(in.gt->V, params.normalization);
   TriangleMesh G = *in.gt;
-  res.transform.apply(G.V);
-
   gt::SurfaceSamples gs;
-  timed("sample_gt", [&] { gs = gt::sample_surface(G, params.n_samples, params.gt_seed()); });
+  try {
+    res.transform = fit_normalization(in.gt->V, params.normalization);
+    res.transform.apply(G.V);
+    timed("sample_gt", [&] { gs = gt::sample_surface(G, params.n_samples, params.gt_seed()); });
+  } catch (const InvalidInputError& e) {
+    throw InvalidInputError(std::string("GT mesh: ") + e.what());
+  }
   Side g;
   timed("prepare_gt", [&] { g = prepare_side(gs, params); });
   std::unique_ptr<ClosestPointIndex> g_index;

@@ -491,6 +491,11 @@ TEST(Evaluate, ErrorPaths) {
   expect_message(&empty, nullptr, nullptr, "GT mesh");
   expect_message(&no_faces, nullptr, nullptr, "no faces");
   expect_message(&nan, nullptr, nullptr, "NaN");
+  expect_message(&zero_area, nullptr, nullptr, "GT mesh");  // zero extent
+  TriangleMesh flat = cube;
+  flat.V.col(2).setZero();            // flatten onto z = 0 ...
+  flat.F = flat.F.topRows(4).eval();  // ... and keep the two x = +-0.5 sides: segments, zero area
+  expect_message(&flat, nullptr, nullptr, "GT mesh");
   expect_message(&cube, &empty, nullptr, "reconstruction");
   expect_message(&cube, &no_faces, nullptr, "reconstruction");
   expect_message(&cube, &nan, nullptr, "reconstruction");
