@@ -55,6 +55,7 @@ target_include_directories(rfeps_options INTERFACE ${PROJECT_SOURCE_DIR})
 # Modules
 add_subdirectory(core)      # rfeps::core      types, kd-tree, spacing, normalization, I/O
 add_subdirectory(gt)        # rfeps::gt        built-in CAD shapes, feature curves, sampling, noise
+add_subdirectory(batch)     # rfeps::batch     manifests, experiments, resumable batch runner, reports
 # (modules are added here as they land: eval, pipeline, config, app)
 
 if(RFEPS_BUILD_TESTS)

@@ -1,0 +1,14 @@
+find_package(Threads REQUIRED)
+add_library(rfeps_batch
+  hash.cpp
+  json_check.cpp
+  manifest.cpp
+  experiment.cpp
+  cases.cpp
+  runner.cpp
+  report.cpp
+)
+add_library(rfeps::batch ALIAS rfeps_batch)
+target_link_libraries(rfeps_batch PUBLIC rfeps::core nlohmann_json::nlohmann_json PRIVATE OpenMP::OpenMP_CXX Threads::Threads)
+target_compile_definitions(rfeps_batch PRIVATE RFEPS_VERSION="${PROJECT_VERSION}"
+  RFEPS_BUILD_TYPE="$<CONFIG>")

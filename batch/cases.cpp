@@ -1,0 +1,66 @@
+#include "batch/cases.h"
+
+#include "batch/hash.h"
+#include "batch/json_check.h"
+#include "core/errors.h"
+
+#include <set>
+
+namespace rfeps::batch {
+
+using nlohmann::json;
+
+json Case::definition() const {
+  return {{"format_version", kCaseFormatVersion},
+          {"model", model.identity()},
+          {"n_points", n_points},
+          {"noise", noise},
+          {"seed", seed},
+          {"parameter_set", parameter_set},
+          {"robustness", robustness},
+          {"method", method.to_json()},
+          {"config", config}};
+}
+
+std::string hash_definition(const json& definition) { return to_hex(fnv1a64(definition.dump())); }
+
+std::string noise_label(double noise) { return "noise" + format_number(noise); }
+
+std::vector<Case> expand_cases(const Manifest& manifest, const Experiment& x) {
+  std::vector<Case> out;
+  const std::vector<Variant> no_robustness{{"", json::object()}};
+  const std::vector<Variant>& robustness = x.robustness.empty() ? no_robustness : x.robustness;
+  const json base = merge_patch({{"consolidation", json::object()}, {"reconstruction", json::object()}},
+                                x.base_config);
+  std::set<std::string> ids;
+  for (std::size_t im = 0; im < manifest.models.size(); ++im)
+    for (std::size_t in = 0; in < x.noise_levels.size(); ++in)
+      for (std::size_t is = 0; is < x.seeds.size(); ++is)
+        for (std::size_t ip = 0; ip < x.parameter_sets.size(); ++ip)
+          for (std::size_t ir = 0; ir < robustness.size(); ++ir)
+            for (std::size_t ik = 0; ik < x.methods.size(); ++ik) {
+              Case c;
+              c.dataset = manifest.name;
+              c.experiment = x.name;
+              c.model = manifest.models[im];
+              c.n_points = x.n_points;
+              c.noise = x.noise_levels[in];
+              c.seed = x.seeds[is];
+              c.parameter_set = x.parameter_sets[ip].name;
+              c.robustness = robustness[ir].name;
+              c.method = x.methods[ik];
+              c.config = merge_patch(merge_patch(base, x.parameter_sets[ip].patch), robustness[ir].patch);
+              c.config["evaluation"] = x.evaluation;
+              c.order = {{"model", im},         {"noise", in},      {"seed", is},
+                         {"parameter_set", ip}, {"robustness", ir}, {"method", ik}};
+              c.id = c.model.name + "/" + noise_label(c.noise) + "/seed" + std::to_string(c.seed) + "/" +
+                     c.parameter_set + "/" + (c.robustness.empty() ? "" : c.robustness + "/") + c.method.id();
+              if (!ids.insert(c.id).second)
+                throw InvalidInputError(x.source + ": two cases get the same id '" + c.id + "'");
+              c.hash = hash_definition(c.definition());
+              out.push_back(std::move(c));
+            }
+  return out;
+}
+
+}  // namespace rfeps::batch

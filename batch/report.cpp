@@ -1,0 +1,593 @@
+#include "batch/report.h"
+
+#include "batch/json_check.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+namespace rfeps::batch {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const char* const kReconMetrics[] = {"cd", "f1", "nc", "ecd", "ef1"};
+const char* const kConsMetrics[] = {"ocd", "oecd"};
+
+/// One case record, flattened.
+struct Rec {
+  std::string id, model, set, robustness, consolidation, reconstruction, error;
+  double noise = 0;
+  std::uint64_t seed = 0;
+  bool ok = false;
+  std::size_t order_model = 0, order_set = 0, order_robustness = 0, order_method = 0;
+  std::map<std::string, double> metrics, ceiling;
+  bool has_health = false, closed_manifold = false, single_component = false;
+  double wall_s = -1;
+  json settings;
+  std::string method() const { return consolidation + "+" + reconstruction; }
+};
+
+const json* find(const json& j, const char* key) {
+  if (!j.is_object()) return nullptr;
+  const auto it = j.find(key);
+  return it == j.end() ? nullptr : &*it;
+}
+
+std::string str_or(const json& j, const char* key, const std::string& dflt) {
+  const json* v = find(j, key);
+  return v && v->is_string() ? v->get<std::string>() : dflt;
+}
+
+std::size_t uint_or(const json& j, const char* key, std::size_t dflt) {
+  const json* v = find(j, key);
+  if (v && v->is_number_unsigned()) return v->get<std::size_t>();
+  if (v && v->is_number_integer() && v->get<std::int64_t>() >= 0) return static_cast<std::size_t>(v->get<std::int64_t>());
+  return dflt;
+}
+
+std::map<std::string, double> numbers_of(const json& j) {
+  std::map<std::string, double> m;
+  if (!j.is_object()) return m;
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (it.value().is_number() && std::isfinite(it.value().get<double>())) m[it.key()] = it.value().get<double>();
+  return m;
+}
+
+bool is_record(const json& r) {
+  return r.is_object() && r.contains("id") && r["id"].is_string() && r.contains("status") &&
+         r["status"].is_string() && r.contains("parameters") && r["parameters"].is_object();
+}
+
+Rec flatten(const json& r) {
+  Rec x;
+  x.id = r["id"].get<std::string>();
+  x.ok = r["status"] == "ok";
+  x.error = str_or(r, "error", x.ok ? "" : "(no message)");
+  const json& p = r["parameters"];
+  x.model = p.contains("model") ? str_or(p["model"], "name", "?") : "?";
+  const json* noise = find(p, "noise");
+  x.noise = noise && noise->is_number() ? noise->get<double>() : 0.0;
+  x.seed = uint_or(p, "seed", 0);
+  x.set = str_or(p, "parameter_set", "default");
+  x.robustness = str_or(p, "robustness", "");
+  if (const json* m = find(p, "method")) {
+    x.consolidation = str_or(*m, "consolidation", "?");
+    x.reconstruction = str_or(*m, "reconstruction", "?");
+  }
+  if (const json* o = find(p, "order")) {
+    x.order_model = uint_or(*o, "model", 0);
+    x.order_set = uint_or(*o, "parameter_set", 0);
+    x.order_robustness = uint_or(*o, "robustness", 0);
+    x.order_method = uint_or(*o, "method", 0);
+  }
+  if (const json* m = find(r, "metrics")) x.metrics = numbers_of(*m);
+  if (const json* m = find(r, "ceiling")) x.ceiling = numbers_of(*m);
+  if (const json* h = find(r, "mesh_health"); h && h->is_object()) {
+    x.has_health = true;
+    const json* closed = find(*h, "closed");
+    const json* manifold = find(*h, "manifold");
+    const json* comps = find(*h, "components");
+    x.closed_manifold = closed && closed->is_boolean() && closed->get<bool>() && manifold &&
+                        manifold->is_boolean() && manifold->get<bool>();
+    x.single_component = comps && comps->is_number() && comps->get<double>() == 1;
+  }
+  if (const json* w = find(r, "wall_time_s"); w && w->is_number()) x.wall_s = w->get<double>();
+  if (const json* s = find(r, "settings")) x.settings = *s;
+  return x;
+}
+
+/// Dataset value of a metric over the ok records passing `keep`: mean over models of the mean
+/// over that model's records.
+struct Agg {
+  std::optional<double> mean;
+  std::size_t models = 0;
+};
+
+template <class Keep>
+Agg aggregate(const std::vector<Rec>& recs, Keep keep, const std::string& key, bool from_ceiling) {
+  std::map<std::string, std::pair<double, std::size_t>> per_model;
+  for (const Rec& r : recs) {
+    if (!r.ok || !keep(r)) continue;
+    const auto& m = from_ceiling ? r.ceiling : r.metrics;
+    const auto it = m.find(key);
+    if (it == m.end()) continue;
+    auto& acc = per_model[r.model];
+    acc.first += it->second;
+    acc.second += 1;
+  }
+  Agg a;
+  if (per_model.empty()) return a;
+  double sum = 0;
+  for (const auto& [model, acc] : per_model) sum += acc.first / static_cast<double>(acc.second);
+  a.models = per_model.size();
+  a.mean = sum / static_cast<double>(a.models);
+  return a;
+}
+
+json agg_json(const Agg& a) { return {{"mean", a.mean ? json(*a.mean) : json(nullptr)}, {"models", a.models}}; }
+
+std::string fixed3(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  return buf;
+}
+
+std::string cell(const Agg& a, double scale, std::size_t n_models) {
+  if (!a.mean) return "-";
+  std::string s = fixed3(*a.mean * scale);
+  if (a.models < n_models) s += " (" + std::to_string(a.models) + "/" + std::to_string(n_models) + ")";
+  return s;
+}
+
+std::string noise_text(double noise) { return format_number(noise * 100) + "%"; }
+
+std::string md_escape(std::string s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|') out += "\\|";
+    else if (c == '\n' || c == '\r') out += ' ';
+    else out += c;
+  }
+  return out;
+}
+
+/// A table row variant: (method or consolidation name, parameter set, robustness).
+struct RowKey {
+  std::string method, set, robustness;
+  bool operator<(const RowKey& o) const {
+    return std::tie(method, set, robustness) < std::tie(o.method, o.set, o.robustness);
+  }
+};
+
+/// Rows in the experiment's order (method, set, robustness indices of their first record).
+std::vector<RowKey> ordered_rows(const std::vector<Rec>& recs, bool consolidation_only) {
+  std::map<RowKey, std::tuple<std::size_t, std::size_t, std::size_t>> first;
+  for (const Rec& r : recs) {
+    const RowKey k{consolidation_only ? r.consolidation : r.method(), r.set, r.robustness};
+    const auto o = std::make_tuple(r.order_method, r.order_set, r.order_robustness);
+    const auto it = first.find(k);
+    if (it == first.end() || o < it->second) first[k] = o;
+  }
+  std::vector<RowKey> rows;
+  for (const auto& kv : first) rows.push_back(kv.first);
+  std::stable_sort(rows.begin(), rows.end(), [&](const RowKey& a, const RowKey& b) {
+    return first[a] < first[b];
+  });
+  return rows;
+}
+
+void table_header(std::ostringstream& md, const std::vector<std::string>& cols) {
+  md << '|';
+  for (const auto& c : cols) md << ' ' << c << " |";
+  md << "\n|";
+  for (std::size_t i = 0; i < cols.size(); ++i) md << (i < 3 ? "---|" : "---:|");
+  md << '\n';
+}
+
+void table_row(std::ostringstream& md, const std::vector<std::string>& cells) {
+  md << '|';
+  for (const auto& c : cells) md << ' ' << c << " |";
+  md << '\n';
+}
+
+}  // namespace
+
+std::vector<json> collect_case_records(const std::vector<std::string>& dirs, std::vector<std::string>& unreadable) {
+  std::vector<std::string> files;
+  for (const auto& d : dirs) {
+    std::error_code ec;
+    if (!fs::is_directory(d, ec)) throw IoError(d + ": folder does not exist");
+    for (auto it = fs::recursive_directory_iterator(d, ec); it != fs::recursive_directory_iterator(); ++it)
+      if (it->is_regular_file(ec) && it->path().filename() == "case.json") files.push_back(it->path().string());
+  }
+  std::sort(files.begin(), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
+  std::vector<json> out;
+  for (const auto& f : files) {
+    try {
+      json r = json::parse(read_text_file(f));
+      if (!is_record(r)) {
+        unreadable.push_back(f);
+        continue;
+      }
+      out.push_back(std::move(r));
+    } catch (const std::exception&) {
+      unreadable.push_back(f);
+    }
+  }
+  return out;
+}
+
+Report build_report(const std::vector<json>& records, const std::vector<std::string>& sources,
+                    const std::vector<std::string>& unreadable) {
+  // Deduplicate by id: ok beats failed, else the first.
+  std::map<std::string, std::size_t> by_id;
+  std::vector<Rec> recs;
+  std::vector<std::string> duplicates;
+  for (const json& j : records) {
+    if (!is_record(j)) continue;
+    Rec r = flatten(j);
+    const auto it = by_id.find(r.id);
+    if (it == by_id.end()) {
+      by_id[r.id] = recs.size();
+      recs.push_back(std::move(r));
+      continue;
+    }
+    duplicates.push_back(r.id);
+    if (r.ok && !recs[it->second].ok) recs[it->second] = std::move(r);
+  }
+
+  // Models and noise levels.
+  std::map<std::string, std::size_t> model_order;
+  std::set<double> noise_set;
+  for (const Rec& r : recs) {
+    const auto it = model_order.find(r.model);
+    if (it == model_order.end() || r.order_model < it->second) model_order[r.model] = r.order_model;
+    noise_set.insert(r.noise);
+  }
+  std::vector<std::string> models;
+  for (const auto& kv : model_order) models.push_back(kv.first);
+  std::stable_sort(models.begin(), models.end(),
+                   [&](const std::string& a, const std::string& b) { return model_order[a] < model_order[b]; });
+  const std::vector<double> noises(noise_set.begin(), noise_set.end());
+  const std::size_t n_models = models.size();
+  bool any_robustness = false;
+  for (const Rec& r : recs) any_robustness = any_robustness || !r.robustness.empty();
+
+  std::size_t n_ok = 0;
+  for (const Rec& r : recs) n_ok += r.ok ? 1 : 0;
+
+  json summary = {{"schema_version", kSummarySchemaVersion},
+                  {"sources", sources},
+                  {"cases", {{"total", recs.size()}, {"ok", n_ok}, {"failed", recs.size() - n_ok},
+                             {"unreadable", unreadable}, {"duplicates", duplicates}}},
+                  {"models", models},
+                  {"noise_levels", noises},
+                  {"aggregation", "dataset value = mean over models of the per-model mean over seeds; raw values"},
+                  {"markdown_scale", {{"cd", 1e4}, {"ocd", 1e4}, {"oecd", 1e4}, {"ecd", 1e2}}}};
+
+  std::ostringstream md;
+  md << "# Batch report\n\n";
+  md << recs.size() << " cases (" << n_ok << " ok, " << recs.size() - n_ok << " failed), " << n_models
+     << " models";
+  if (!models.empty()) {
+    md << " (";
+    for (std::size_t i = 0; i < models.size(); ++i) md << (i ? ", " : "") << models[i];
+    md << ")";
+  }
+  md << ". Values are the arithmetic mean over models (each model: mean over its seeds); "
+        "\"(k/n)\" marks a mean over k of the n models, \"-\" no value.\n";
+
+  const auto variant_cols = [&](std::vector<std::string> cols) {
+    std::vector<std::string> c = {cols[0], "Parameters"};
+    if (any_robustness) c.push_back("Robustness");
+    c.insert(c.end(), cols.begin() + 1, cols.end());
+    return c;
+  };
+  const auto variant_cells = [&](const RowKey& k, std::vector<std::string> rest) {
+    std::vector<std::string> c = {md_escape(k.method), md_escape(k.set)};
+    if (any_robustness) c.push_back(md_escape(k.robustness));
+    c.insert(c.end(), rest.begin(), rest.end());
+    return c;
+  };
+
+  // ---- Consolidation: OCD / OECD by noise (tab:quantitative).
+  {
+    json rows = json::array();
+    std::ostringstream t;
+    bool any = false;
+    for (const RowKey& k : ordered_rows(recs, true)) {
+      const auto keep_row = [&](const Rec& r) {
+        return r.consolidation == k.method && r.set == k.set && r.robustness == k.robustness;
+      };
+      std::vector<std::string> cells;
+      json by_noise = json::array();
+      bool row_any = false;
+      for (const char* m : kConsMetrics)
+        for (double nz : noises) {
+          const Agg a = aggregate(recs, [&](const Rec& r) { return keep_row(r) && r.noise == nz; }, m, false);
+          row_any = row_any || a.mean.has_value();
+          cells.push_back(cell(a, 1e4, n_models));
+        }
+      for (double nz : noises) {
+        json e = {{"noise", nz}, {"metrics", json::object()}};
+        for (const char* m : kConsMetrics)
+          e["metrics"][m] = agg_json(aggregate(recs, [&](const Rec& r) { return keep_row(r) && r.noise == nz; }, m, false));
+        by_noise.push_back(e);
+      }
+      if (!row_any) continue;
+      any = true;
+      rows.push_back({{"consolidation", k.method}, {"parameter_set", k.set}, {"robustness", k.robustness},
+                      {"by_noise", by_noise}});
+      table_row(t, variant_cells(k, cells));
+    }
+    summary["consolidation"] = rows;
+    md << "\n## Consolidation (OCD x1e4, OECD x1e4 by noise level)\n\n";
+    if (!any) {
+      md << "No case has OCD/OECD values.\n";
+    } else {
+      std::vector<std::string> cols = {"Consolidation"};
+      for (const char* m : kConsMetrics)
+        for (double nz : noises) cols.push_back(std::string(m[1] == 'e' ? "OECD" : "OCD") + " " + noise_text(nz));
+      table_header(md, variant_cols(cols));
+      md << t.str();
+    }
+  }
+
+  // ---- Ceiling.
+  json ceiling = json::object();
+  bool any_ceiling = false;
+  std::vector<std::string> ceiling_cells;
+  const double recon_scale[] = {1e4, 1, 1, 1e2, 1};
+  for (std::size_t i = 0; i < 5; ++i) {
+    const Agg a = aggregate(recs, [](const Rec&) { return true; }, kReconMetrics[i], true);
+    ceiling[kReconMetrics[i]] = agg_json(a);
+    any_ceiling = any_ceiling || a.mean.has_value();
+    ceiling_cells.push_back(cell(a, recon_scale[i], n_models));
+  }
+  summary["ceiling"] = ceiling;
+
+  // ---- Reconstruction: CD x1e4, F1, NC, ECD x1e2, EF1 by noise (tab:quantitative_noisefree).
+  const std::vector<RowKey> recon_rows = ordered_rows(recs, false);
+  {
+    json rows = json::array();
+    std::ostringstream t;
+    bool any = false;
+    for (const RowKey& k : recon_rows) {
+      const auto keep_row = [&](const Rec& r) {
+        return r.method() == k.method && r.set == k.set && r.robustness == k.robustness;
+      };
+      json by_noise = json::array();
+      for (double nz : noises) {
+        json e = {{"noise", nz}, {"metrics", json::object()}};
+        std::vector<std::string> cells;
+        bool row_any = false;
+        for (std::size_t i = 0; i < 5; ++i) {
+          const Agg a = aggregate(recs, [&](const Rec& r) { return keep_row(r) && r.noise == nz; }, kReconMetrics[i], false);
+          e["metrics"][kReconMetrics[i]] = agg_json(a);
+          row_any = row_any || a.mean.has_value();
+          cells.push_back(cell(a, recon_scale[i], n_models));
+        }
+        by_noise.push_back(e);
+        if (!row_any) continue;
+        any = true;
+        cells.insert(cells.begin(), noise_text(nz));
+        table_row(t, variant_cells(k, cells));
+      }
+      rows.push_back({{"method", k.method}, {"parameter_set", k.set}, {"robustness", k.robustness},
+                      {"by_noise", by_noise}});
+    }
+    summary["reconstruction"] = rows;
+    md << "\n## Reconstruction (CD x1e4, F1, NC, ECD x1e2, EF1)\n\n";
+    if (!any && !any_ceiling) {
+      md << "No case has reconstruction metrics.\n";
+    } else {
+      table_header(md, variant_cols({"Method", "Noise", "CD x1e4", "F1", "NC", "ECD x1e2", "EF1"}));
+      if (any_ceiling) {
+        std::vector<std::string> c = {"GT vs GT (ceiling)", "-"};
+        if (any_robustness) c.push_back("-");
+        c.push_back("-");
+        c.insert(c.end(), ceiling_cells.begin(), ceiling_cells.end());
+        table_row(md, c);
+      }
+      md << t.str();
+    }
+  }
+
+  // ---- Ablation: each metric relative to the "default" set (tab:ablation).
+  {
+    json groups = json::array();
+    std::ostringstream t;
+    std::vector<RowKey> groups_keys;  // (method, "", robustness)
+    for (const RowKey& k : recon_rows) {
+      const RowKey g{k.method, "", k.robustness};
+      if (std::find_if(groups_keys.begin(), groups_keys.end(), [&](const RowKey& x) {
+            return x.method == g.method && x.robustness == g.robustness;
+          }) == groups_keys.end())
+        groups_keys.push_back(g);
+    }
+    for (const RowKey& g : groups_keys) {
+      std::vector<std::string> sets;
+      for (const RowKey& k : recon_rows)
+        if (k.method == g.method && k.robustness == g.robustness) sets.push_back(k.set);
+      if (sets.size() < 2 || std::find(sets.begin(), sets.end(), "default") == sets.end()) continue;
+      for (double nz : noises) {
+        json rows = json::array();
+        std::ostringstream tt;
+        bool any = false;
+        for (const std::string& s : sets) {
+          json rel = json::object();
+          std::vector<std::string> cells = {md_escape(s)};
+          for (std::size_t i = 0; i < 5; ++i) {
+            const std::string m = kReconMetrics[i];
+            // Models that have the metric for both this set and the default.
+            std::set<std::string> with_set, with_default;
+            for (const Rec& r : recs) {
+              if (!r.ok || r.method() != g.method || r.robustness != g.robustness || r.noise != nz) continue;
+              if (!r.metrics.count(m)) continue;
+              if (r.set == s) with_set.insert(r.model);
+              if (r.set == "default") with_default.insert(r.model);
+            }
+            std::set<std::string> common;
+            for (const auto& x : with_set)
+              if (with_default.count(x)) common.insert(x);
+            const auto keep = [&](const std::string& set) {
+              return [&, set](const Rec& r) {
+                return r.method() == g.method && r.robustness == g.robustness && r.noise == nz && r.set == set &&
+                       common.count(r.model) > 0;
+              };
+            };
+            const Agg a = aggregate(recs, keep(s), m, false);
+            const Agg d = aggregate(recs, keep("default"), m, false);
+            if (a.mean && d.mean && *d.mean != 0) {
+              const double ratio = *a.mean / *d.mean;
+              rel[m] = {{"ratio", ratio}, {"models", common.size()}};
+              std::string c = fixed3(ratio);
+              if (common.size() < n_models)
+                c += " (" + std::to_string(common.size()) + "/" + std::to_string(n_models) + ")";
+              cells.push_back(c);
+              any = true;
+            } else {
+              rel[m] = {{"ratio", nullptr}, {"models", common.size()}};
+              cells.push_back("-");
+            }
+          }
+          rows.push_back({{"parameter_set", s}, {"relative", rel}});
+          table_row(tt, cells);
+        }
+        if (!any) continue;
+        groups.push_back({{"method", g.method}, {"robustness", g.robustness}, {"noise", nz}, {"rows", rows}});
+        t << "\n### " << md_escape(g.method) << (g.robustness.empty() ? "" : ", " + md_escape(g.robustness))
+          << ", noise " << noise_text(nz) << "\n\n";
+        table_header(t, {"Parameters", "CD", "F1", "NC", "ECD", "EF1"});
+        t << tt.str();
+      }
+    }
+    summary["ablation"] = groups;
+    if (!groups.empty())
+      md << "\n## Ablation (each metric relative to the \"default\" set; ratios of dataset means over the "
+            "models that have both)\n"
+         << t.str();
+  }
+
+  // ---- Mesh health: closed 2-manifold outputs.
+  {
+    json rows = json::array();
+    std::ostringstream t;
+    bool any = false;
+    for (const RowKey& k : recon_rows) {
+      std::vector<std::string> cells;
+      json by_noise = json::array();
+      std::size_t tot_k = 0, tot_n = 0;
+      double wall_sum = 0;
+      std::size_t wall_n = 0;
+      for (double nz : noises) {
+        std::size_t n = 0, closed = 0, single = 0;
+        for (const Rec& r : recs) {
+          if (!r.ok || r.method() != k.method || r.set != k.set || r.robustness != k.robustness || r.noise != nz)
+            continue;
+          if (r.wall_s >= 0) {
+            wall_sum += r.wall_s;
+            ++wall_n;
+          }
+          if (!r.has_health) continue;
+          ++n;
+          closed += r.closed_manifold ? 1 : 0;
+          single += r.single_component ? 1 : 0;
+        }
+        tot_k += closed;
+        tot_n += n;
+        by_noise.push_back({{"noise", nz}, {"with_health", n}, {"closed_manifold", closed}, {"single_component", single}});
+        cells.push_back(n ? std::to_string(closed) + "/" + std::to_string(n) : "-");
+      }
+      if (tot_n == 0) continue;
+      any = true;
+      cells.push_back(std::to_string(tot_k) + "/" + std::to_string(tot_n));
+      cells.push_back(wall_n ? fixed3(wall_sum / static_cast<double>(wall_n)) : "-");
+      rows.push_back({{"method", k.method}, {"parameter_set", k.set}, {"robustness", k.robustness},
+                      {"by_noise", by_noise}});
+      table_row(t, variant_cells(k, cells));
+    }
+    summary["mesh_health"] = rows;
+    md << "\n## Mesh health (outputs that are closed 2-manifolds)\n\n";
+    if (!any) {
+      md << "No case has mesh health figures.\n";
+    } else {
+      std::vector<std::string> cols = {"Method"};
+      for (double nz : noises) cols.push_back(noise_text(nz));
+      cols.push_back("all");
+      cols.push_back("mean wall s");
+      table_header(md, variant_cols(cols));
+      md << t.str();
+    }
+  }
+
+  // ---- Failed cases.
+  {
+    json failed = json::array();
+    for (const Rec& r : recs)
+      if (!r.ok) failed.push_back({{"id", r.id}, {"error", r.error}});
+    summary["failed"] = failed;
+    md << "\n## Failed cases\n\n";
+    if (failed.empty()) {
+      md << "None.\n";
+    } else {
+      table_header(md, {"Case", "Error"});
+      for (const Rec& r : recs) {
+        if (r.ok) continue;
+        std::string e = r.error.substr(0, r.error.find('\n'));
+        if (e.size() > 200) e = e.substr(0, 200) + "...";
+        table_row(md, {md_escape(r.id), md_escape(e)});
+      }
+    }
+    if (!unreadable.empty()) {
+      md << "\nUnreadable case files (ignored):\n\n";
+      for (const auto& u : unreadable) md << "- " << u << '\n';
+    }
+    if (!duplicates.empty())
+      md << "\n" << duplicates.size() << " duplicate case record(s) (same id in several folders) were ignored.\n";
+  }
+
+  // ---- Evaluation settings (every number carries its convention, METRICS.md).
+  {
+    std::map<std::string, std::size_t> distinct;
+    std::vector<std::string> first_seen;
+    for (const Rec& r : recs) {
+      if (!r.ok || r.settings.is_null()) continue;
+      const std::string s = r.settings.dump();
+      if (distinct[s]++ == 0) first_seen.push_back(s);
+    }
+    json settings = json::array();
+    for (const auto& s : first_seen) settings.push_back({{"settings", json::parse(s)}, {"cases", distinct[s]}});
+    summary["settings"] = settings;
+    if (!first_seen.empty()) {
+      md << "\n## Evaluation settings\n\n";
+      for (const auto& s : first_seen) md << "- " << distinct[s] << " case(s): `" << s << "`\n";
+    }
+  }
+  return {summary, md.str()};
+}
+
+Report write_report(const std::vector<std::string>& dirs, const std::string& out_dir) {
+  std::vector<std::string> unreadable;
+  const std::vector<json> records = collect_case_records(dirs, unreadable);
+  Report rep = build_report(records, dirs, unreadable);
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  write_text_atomic((fs::path(out_dir) / "summary.json").string(), rep.summary.dump(2) + "\n");
+  write_text_atomic((fs::path(out_dir) / "summary.md").string(), rep.markdown);
+  return rep;
+}
+
+}  // namespace rfeps::batch

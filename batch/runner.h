@@ -1,0 +1,113 @@
+#pragma once
+/// \file runner.h
+/// The batch runner: runs cases through an injected executor, data-parallel, resumable, with
+/// failure isolation and deterministic sharding.
+///
+/// Output layout: `<out_dir>/<case id>/` holds the executor's files and `case.json`, written
+/// atomically (temporary file + rename) after the executor returned, so a case folder with a
+/// parseable case.json is complete. Killing the process loses at most the cases in flight.
+
+#include "batch/cases.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace rfeps::batch {
+
+/// Version of the case.json layout written by the runner.
+inline constexpr int kCaseSchemaVersion = 1;
+
+/// A deterministic slice of the cases: with the cases sorted by id, shard i of N takes positions
+/// i, i+N, i+2N, ... So N shards partition the cases exactly and are balanced to within one case.
+struct Shard {
+  std::size_t index = 0;  ///< 0-based, < count (a SLURM array or Kubernetes indexed-job index)
+  std::size_t count = 1;
+};
+
+/// Parses "i/N" (0 <= i < N). Throws InvalidInputError naming the text otherwise.
+Shard parse_shard(const std::string& text);
+
+/// Positions (into `cases`, ascending) of the cases in `shard`.
+std::vector<std::size_t> shard_indices(const std::vector<Case>& cases, Shard shard);
+
+/// Runs one case: writes its output files into `case_dir` (which exists and is empty) and
+/// returns its result object (metrics, times, mesh health, ...), merged into case.json.
+/// Throwing marks the case failed (the message is recorded).
+struct Executor {
+  /// Identifies what the executor computes (e.g. "inputs-1", "pipeline-1"); recorded in case.json.
+  /// A finished case is reused only when its recorded version matches, so wiring in new stages
+  /// invalidates old results.
+  std::string version;
+  std::function<nlohmann::json(const Case&, const std::string& case_dir)> run;
+};
+
+/// Progress after each finished case (and once at the start).
+struct Progress {
+  std::size_t done = 0;     ///< finished cases of this shard, including reused ones
+  std::size_t failed = 0;   ///< of which failed (run now or reused failed records)
+  std::size_t skipped = 0;  ///< reused from a previous run
+  std::size_t total = 0;    ///< cases in this shard
+  double elapsed_s = 0;     ///< wall time since run_batch started
+  double eta_s = -1;        ///< estimated remaining seconds (throughput of this run), -1 unknown
+};
+
+struct RunOptions {
+  std::size_t jobs = 1;       ///< cases run concurrently (worker threads)
+  Shard shard;                ///< slice to run
+  bool retry_failed = false;  ///< rerun cases whose record says "failed" (otherwise reused)
+  /// OpenMP threads inside each case; 0 = threads_per_case(jobs, omp_get_num_procs()).
+  int omp_threads = 0;
+  std::function<void(const Progress&)> progress;  ///< called serialized, from worker threads
+};
+
+enum class CaseStatus { Ok, Failed, ReusedOk, ReusedFailed };
+
+struct CaseOutcome {
+  std::string id;
+  CaseStatus status = CaseStatus::Ok;
+  std::string error;   ///< for Failed / ReusedFailed
+  double wall_s = 0;   ///< wall time of this run (0 when reused)
+};
+
+struct BatchResult {
+  std::vector<CaseOutcome> cases;  ///< one per case of the shard, in the order of `cases`
+  std::size_t ran = 0, ok = 0, failed = 0, reused = 0;
+  double wall_s = 0;
+  /// True when every case of the shard has an "ok" record.
+  bool all_ok() const { return failed == 0; }
+};
+
+/// State of an existing `case.json` for `c`.
+enum class RecordState {
+  Missing,     ///< no file (never run, or interrupted)
+  Unreadable,  ///< does not parse or lacks the runner's fields (never trusted)
+  Stale,       ///< a different hash or executor version
+  Ok,          ///< finished, same inputs
+  Failed,      ///< failed, same inputs
+};
+RecordState inspect_case_record(const std::string& case_json, const Case& c, const std::string& executor_version);
+
+/// The OpenMP threads given to each case when `jobs` cases run at once on `cores` cores:
+/// max(1, cores / jobs). Cases are independent, so data parallelism across cases scales best;
+/// splitting the cores evenly avoids oversubscription (jobs x omp threads <= cores).
+int threads_per_case(std::size_t jobs, int cores);
+
+/// Project version, compiler and build information recorded in every case.json.
+nlohmann::json version_info();
+
+/// Runs the cases of `options.shard` (a case is run unless its record is Ok, or Failed without
+/// retry_failed); a case's folder is emptied before it runs (removing stale temporary files and
+/// outputs of an interrupted run). Each run writes `<out_dir>/<id>/case.json` with: schema_version,
+/// id, hash, status ("ok" | "failed"), error (when failed), dataset, experiment, parameters (the
+/// definition plus model paths and axis order), seeds, executor, version, threads, host,
+/// started_at, wall_time_s, and the executor's result merged in (these runner keys win).
+/// Never throws for a failing case; throws InvalidInputError for bad options
+/// (jobs = 0, a bad shard) and IoError if out_dir cannot be created.
+BatchResult run_batch(const std::vector<Case>& cases, const std::string& out_dir, const RunOptions& options,
+                      const Executor& executor);
+
+}  // namespace rfeps::batch
