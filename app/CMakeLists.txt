@@ -2,5 +2,8 @@ add_executable(rfeps
   main.cpp
   cmd_shapes.cpp
   cmd_sample.cpp
+  cmd_batch.cpp
+  cmd_report.cpp
+  batch_executor.cpp
 )
-target_link_libraries(rfeps PRIVATE rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(rfeps PRIVATE rfeps::batch rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)

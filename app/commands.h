@@ -18,5 +18,7 @@ struct Command {
 
 Command add_shapes_command(CLI::App& app);
 Command add_sample_command(CLI::App& app);
+Command add_batch_command(CLI::App& app);
+Command add_report_command(CLI::App& app);
 
 }  // namespace rfeps::app

@@ -1,0 +1,64 @@
+#pragma once
+/// \file batch_executor.h
+/// The executor of `rfeps batch`: what one case does (batch/runner.h runs it).
+///
+/// Now: ground truth (built-in shape, mesh file with ABC or dihedral feature lines, or none for a
+/// raw cloud) -> n area-uniform samples with exact normals -> Gaussian noise -> `input.ply`.
+/// To be wired when the pipeline and evaluation land (marked WIRE below, in batch_executor.cpp):
+/// consolidate (steps 1-5) -> `consolidated.ply`, reconstruct (steps 6-7) -> `mesh.ply` and
+/// `feature_lines.obj`, evaluate -> result keys `metrics`, `ceiling`, `settings`, `mesh_health`
+/// (issue 3), stage times under `times`. Bump kExecutorVersion when stages are added, so that
+/// finished cases of an older executor are recomputed.
+
+#include "batch/cases.h"
+#include "batch/runner.h"
+#include "core/types.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+
+namespace rfeps::app {
+
+/// Recorded in every case.json; a finished case is reused only by the same version.
+inline constexpr const char* kExecutorVersion = "inputs-1";
+
+/// Seed of the surface sampling of a case: the case seed itself, so `rfeps sample --seed S`
+/// reproduces the same input cloud.
+inline std::uint64_t sample_seed(std::uint64_t case_seed) { return case_seed; }
+/// Seed of the Gaussian noise (the same derivation as `rfeps sample`).
+inline std::uint64_t noise_seed(std::uint64_t case_seed) { return case_seed ^ 0x6e6f697365ULL; }
+
+/// Ground truth and input of one case.
+struct CaseInput {
+  bool has_ground_truth = false;  ///< false for raw clouds
+  TriangleMesh gt_mesh;           ///< ground-truth mesh in its own coordinates
+  FeatureCurves gt_features;      ///< sharp feature curves of the ground truth
+  std::string feature_source;     ///< "builtin", "abc_yml:<path>", "dihedral:<deg>" or "none"
+  PointCloud cloud;               ///< the input cloud (noisy samples with clean normals, or the raw cloud)
+  double noise_sigma = 0;         ///< absolute sigma = noise level x bbox diagonal (of the GT, or of the raw cloud)
+  double seconds = 0;             ///< wall time of building the input
+};
+
+/// Builds the ground truth and the input cloud of `c` and writes `<case_dir>/input.ply`
+/// (positions and the exact sample normals; the pipeline config decides whether normals are used).
+/// Shape: gt::make_shape. Mesh: read_mesh + gt::read_abc_features when the manifest gives
+/// `features`, otherwise gt::load_ground_truth (an ABC .yml beside the mesh, else dihedral angles).
+/// Cloud: read_point_cloud, all its points (n_points does not apply), noise relative to the
+/// cloud's bounding-box diagonal. Throws IoError / InvalidInputError from the readers.
+CaseInput prepare_case_input(const batch::Case& c, const std::string& case_dir);
+
+/// Runs one case (see the file comment) and returns its result object for case.json:
+/// `input` (file, points, noise level and sigma, normals), `ground_truth` (source, vertex/face
+/// counts, feature curves and length), `seeds` (sample, noise), `times` (seconds per stage),
+/// `stages` (the stages that ran). No metrics until the evaluation is wired in.
+nlohmann::json execute_case(const batch::Case& c, const std::string& case_dir);
+
+/// execute_case with kExecutorVersion, for batch::run_batch.
+batch::Executor make_case_executor();
+
+/// Throws InvalidInputError unless `name` is a built-in shape (used to validate manifests).
+void check_builtin_shape(const std::string& name);
+
+}  // namespace rfeps::app
