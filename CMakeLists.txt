@@ -58,6 +58,10 @@ add_subdirectory(gt)        # rfeps::gt        built-in CAD shapes, feature curv
 add_subdirectory(batch)     # rfeps::batch     manifests, experiments, resumable batch runner, reports
 # (modules are added here as they land: eval, pipeline, config, app)
 
+if(RFEPS_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
 if(RFEPS_BUILD_TESTS)
   enable_testing()
   include(GoogleTest)

@@ -1,3 +1,11 @@
 rfeps_add_test(test_batch
   SOURCES test_hash.cpp test_manifest.cpp test_experiment.cpp test_runner.cpp test_report.cpp test_shipped_configs.cpp
   LIBS rfeps::batch OpenMP::OpenMP_CXX)
+
+# End-to-end CLI check, once the rfeps executable is part of the build.
+if(TARGET rfeps)
+  add_test(NAME batch_cli_smoke
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke.sh $<TARGET_FILE:rfeps> ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/cli_smoke)
+  set_tests_properties(batch_cli_smoke PROPERTIES LABELS unit TIMEOUT 300)
+endif()

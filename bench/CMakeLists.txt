@@ -1,0 +1,2 @@
+# Google Benchmark executables, one folder per module (bench/<module>/).
+add_subdirectory(batch)
