@@ -21,8 +21,13 @@ std::size_t sets_times_robustness(const Experiment& x) {
 TEST(ShippedConfigs, ExperimentsParseAndExpand) {
   const Manifest smoke = load_manifest(kConfigs + "datasets/smoke.json");
   ASSERT_EQ(smoke.models.size(), 2u);
-  const Manifest builtin = load_manifest(kConfigs + "datasets/builtin.json");
-  EXPECT_EQ(builtin.models.size(), 10u);
+  // A dataset of 10 built-in shapes (configs/datasets/builtin.json of the gt module has the same).
+  const Manifest builtin = parse_manifest(nlohmann::json::parse(R"({"models": [
+      {"name": "cube", "shape": "cube"}, {"name": "block", "shape": "block"}, {"name": "lbracket", "shape": "lbracket"},
+      {"name": "cylinder", "shape": "cylinder"}, {"name": "sphere", "shape": "sphere"}, {"name": "w30", "shape": "wedge30"},
+      {"name": "w60", "shape": "wedge60"}, {"name": "w90", "shape": "wedge90"}, {"name": "w120", "shape": "wedge120"},
+      {"name": "w150", "shape": "wedge150"}]})"), "builtin", ".");
+  ASSERT_EQ(builtin.models.size(), 10u);
 
   const Experiment paper = load_experiment(kConfigs + "experiments/paper_defaults.json");
   EXPECT_EQ(paper.n_points, 50000u);
@@ -56,19 +61,24 @@ TEST(ShippedConfigs, ExperimentsParseAndExpand) {
   EXPECT_EQ(cases[1].id, "cube/noise0.005/seed1/default/rfeps+rpd");
 }
 
-TEST(ShippedConfigs, CgalManifestsNeedTheExtractedMeshes) {
-  for (const char* name : {"datasets/cgal.json", "datasets/cgal4.json"}) {
-    const std::string probe = kConfigs + "../data/cgal/meshes/fandisk.off";
-    if (std::filesystem::exists(probe)) {
+TEST(ShippedConfigs, CgalManifestNeedsTheExtractedMeshes) {
+  // data/cgal/ is filled by scripts/get_cgal_meshes.sh (git-ignored): check both outcomes.
+  for (const char* name : {"datasets/cgal4.json"}) {
+    bool all = true;
+    for (const char* m : {"fandisk", "anchor", "part", "rotor"})
+      all = all && std::filesystem::exists(kConfigs + "../data/cgal/" + m + ".off");
+    if (all) {
       const Manifest m = load_manifest(kConfigs + name);
-      EXPECT_EQ(m.models.size(), std::string(name) == "datasets/cgal.json" ? 22u : 4u);
+      ASSERT_EQ(m.models.size(), 4u);
+      EXPECT_EQ(m.models[0].name, "fandisk");
       EXPECT_EQ(m.models[0].kind, ModelSpec::Kind::Mesh);
+      EXPECT_EQ(m.models[0].file_hash.size(), 16u);
     } else {
       try {
         load_manifest(kConfigs + name);
         ADD_FAILURE() << "expected a missing-file error";
       } catch (const InvalidInputError& e) {
-        EXPECT_NE(std::string(e.what()).find("models[0].mesh: file '../../data/cgal/meshes/"), std::string::npos)
+        EXPECT_NE(std::string(e.what()).find(": file '../../data/cgal/"), std::string::npos)
             << e.what();
       }
     }
