@@ -248,6 +248,14 @@ Report build_report(const std::vector<json>& records, const std::vector<std::str
     if (r.ok && !recs[it->second].ok) recs[it->second] = std::move(r);
   }
 
+  // The experiment's order (axis indices recorded by the runner), so listings are stable.
+  std::stable_sort(recs.begin(), recs.end(), [](const Rec& a, const Rec& b) {
+    return std::tie(a.order_model, a.model, a.noise, a.seed, a.order_set, a.set, a.order_robustness,
+                    a.robustness, a.order_method, a.id) <
+           std::tie(b.order_model, b.model, b.noise, b.seed, b.order_set, b.set, b.order_robustness,
+                    b.robustness, b.order_method, b.id);
+  });
+
   // Models and noise levels.
   std::map<std::string, std::size_t> model_order;
   std::set<double> noise_set;

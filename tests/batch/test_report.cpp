@@ -131,6 +131,7 @@ TEST(Report, TablesHaveTheExpectedNumbers) {
   EXPECT_EQ(s["mesh_health"][1]["by_noise"][0]["closed_manifold"], 1);
   EXPECT_EQ(s["mesh_health"][2]["by_noise"][0]["single_component"], 0);
   ASSERT_EQ(s["failed"].size(), 1u);
+  EXPECT_EQ(s["failed"][0]["id"], "wedge/noise0.005/seed1/xi=0.01/rfeps+rpd");
   EXPECT_EQ(s["failed"][0]["error"], "solver diverged\nat iteration 3");
 }
 
@@ -175,6 +176,19 @@ TEST(Report, FailedDuplicateLosesToOk) {
   const Report rep = build_report(recs, {});
   EXPECT_EQ(rep.summary["cases"]["failed"], 1);
   expect_contains(rep.markdown, "| rfeps+rpd | default | 0% | 0.200 | 0.700 | 0.930 | 0.300 | 0.700 |");
+}
+
+TEST(Report, FailedCasesAreListedInExperimentOrder) {
+  std::vector<json> recs;
+  recs.push_back(record(1, 0.005, 1, 0, 0, json{}, true, 1.0, "e3"));
+  recs.push_back(record(0, 0.005, 1, 0, 0, json{}, true, 1.0, "e2"));
+  recs.push_back(record(0, 0, 1, 1, 0, json{}, true, 1.0, "e1b"));
+  recs.push_back(record(0, 0, 1, 0, 0, json{}, true, 1.0, "e1a"));
+  const Report rep = build_report(recs, {});
+  ASSERT_EQ(rep.summary["failed"].size(), 4u);
+  std::vector<std::string> order;
+  for (const auto& f : rep.summary["failed"]) order.push_back(f["error"]);
+  EXPECT_EQ(order, (std::vector<std::string>{"e1a", "e1b", "e2", "e3"}));
 }
 
 TEST(Report, EmptyFolderGivesAnEmptyReport) {
