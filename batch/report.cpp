@@ -35,6 +35,7 @@ struct Rec {
   bool has_health = false, closed_manifold = false, single_component = false;
   double wall_s = -1;
   json settings;
+  std::string experiment, dataset;
   std::string method() const { return consolidation + "+" + reconstruction; }
 };
 
@@ -104,6 +105,8 @@ Rec flatten(const json& r) {
   }
   if (const json* w = find(r, "wall_time_s"); w && w->is_number()) x.wall_s = w->get<double>();
   if (const json* s = find(r, "settings")) x.settings = *s;
+  x.experiment = str_or(r, "experiment", "?");
+  x.dataset = str_or(r, "dataset", "?");
   return x;
 }
 
@@ -274,12 +277,19 @@ Report build_report(const std::vector<json>& records, const std::vector<std::str
   for (const Rec& r : recs) any_robustness = any_robustness || !r.robustness.empty();
 
   std::size_t n_ok = 0;
-  for (const Rec& r : recs) n_ok += r.ok ? 1 : 0;
+  std::set<std::string> experiments, datasets;
+  for (const Rec& r : recs) {
+    n_ok += r.ok ? 1 : 0;
+    experiments.insert(r.experiment);
+    datasets.insert(r.dataset);
+  }
 
   json summary = {{"schema_version", kSummarySchemaVersion},
                   {"sources", sources},
                   {"cases", {{"total", recs.size()}, {"ok", n_ok}, {"failed", recs.size() - n_ok},
                              {"unreadable", unreadable}, {"duplicates", duplicates}}},
+                  {"experiments", experiments},
+                  {"datasets", datasets},
                   {"models", models},
                   {"noise_levels", noises},
                   {"aggregation", "dataset value = mean over models of the per-model mean over seeds; raw values"},
@@ -294,6 +304,14 @@ Report build_report(const std::vector<json>& records, const std::vector<std::str
     for (std::size_t i = 0; i < models.size(); ++i) md << (i ? ", " : "") << models[i];
     md << ")";
   }
+  const auto join = [](const std::set<std::string>& s) {
+    std::string out;
+    for (const auto& x : s) out += (out.empty() ? "" : ", ") + x;
+    return out;
+  };
+  md << "; experiment " << join(experiments) << " on dataset " << join(datasets);
+  if (experiments.size() > 1 || datasets.size() > 1)
+    md << " (**several experiments or datasets are mixed in these folders**)";
   md << ". Values are the arithmetic mean over models (each model: mean over its seeds); "
         "\"(k/n)\" marks a mean over k of the n models, \"-\" no value.\n";
 

@@ -38,7 +38,9 @@ json record(int model, double noise, int seed, int set, int method, const json& 
               {"method", {{"consolidation", cons[method]}, {"reconstruction", recon[method]}}},
               {"order", {{"model", model}, {"noise", 0}, {"seed", 0}, {"parameter_set", set}, {"robustness", 0},
                          {"method", method}}}}},
-            {"wall_time_s", wall}};
+            {"wall_time_s", wall},
+            {"experiment", "abl"},
+            {"dataset", "toy"}};
   if (!error.empty()) {
     r["error"] = error;
     return r;
@@ -108,8 +110,12 @@ TEST(Report, TablesHaveTheExpectedNumbers) {
   expect_contains(md, "| wedge/noise0.005/seed1/xi=0.01/rfeps+rpd | solver diverged |");
   expect_contains(md, "- 10 case(s): `{\"mode\":\"samples\",\"n_samples\":100000}`");
 
+  EXPECT_NE(md.find("11 cases (10 ok, 1 failed), 2 models (cube, wedge); experiment abl on dataset toy. "),
+            std::string::npos) << md;
+  EXPECT_EQ(md.find("several experiments"), std::string::npos);
   const json& s = rep.summary;
   EXPECT_EQ(s["schema_version"], kSummarySchemaVersion);
+  EXPECT_EQ(s["experiments"], json::array({"abl"}));
   EXPECT_EQ(s["cases"]["total"], 11);
   EXPECT_EQ(s["cases"]["ok"], 10);
   EXPECT_EQ(s["cases"]["failed"], 1);
@@ -173,8 +179,11 @@ TEST(Report, FailedDuplicateLosesToOk) {
   failed["status"] = "failed";
   failed["error"] = "killed";
   recs.insert(recs.begin(), failed);
+  recs.back()["experiment"] = "other";
   const Report rep = build_report(recs, {});
   EXPECT_EQ(rep.summary["cases"]["failed"], 1);
+  EXPECT_NE(rep.markdown.find("experiment abl, other on dataset toy (**several experiments or datasets are mixed"),
+            std::string::npos);
   expect_contains(rep.markdown, "| rfeps+rpd | default | 0% | 0.200 | 0.700 | 0.930 | 0.300 | 0.700 |");
 }
 
