@@ -15,8 +15,11 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <ostream>
 #include <vector>
 
@@ -29,7 +32,20 @@ void fail(const std::string& path, const std::string& what) { throw InvalidInput
 std::string at_line(std::size_t line) { return "line " + std::to_string(line) + ": "; }
 
 std::string load_file(const std::string& path) {
-  std::string data = read_text_file(path);  // IoError: missing, directory, unreadable
+  // Same checks and messages as read_text_file(), but one read into a buffer of the right size
+  // (read_text_file's stringstream copy took 60% of the time of reading a 60 MB ASCII STL).
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw IoError(path + ": file does not exist");
+  if (fs::is_directory(path, ec)) throw IoError(path + ": is a directory, not a file");
+  std::ifstream is(path, std::ios::binary);
+  if (!is) throw IoError(path + ": cannot open file (" + std::strerror(errno) + ")");
+  is.seekg(0, std::ios::end);
+  const std::streamoff size = is.tellg();
+  if (size < 0) throw IoError(path + ": cannot determine the file size");
+  is.seekg(0, std::ios::beg);
+  std::string data(static_cast<std::size_t>(size), '\0');
+  if (size > 0 && !is.read(data.data(), size)) throw IoError(path + ": read failed");
   if (data.empty()) fail(path, "file is empty");
   return data;
 }
