@@ -197,7 +197,6 @@ struct Body {
   Points P, N;
   std::vector<std::uint8_t> labels;
   std::vector<std::array<int, 3>> tris;
-  std::size_t face_count = 0;  // faces in the file (polygons, before triangulation)
 };
 
 /// Column roles of the vertex element.
@@ -334,7 +333,6 @@ void read_binary_body(const std::string& path, const std::string& data, const He
     }
     // Elements with list properties: walk record by record.
     const int fl = is_face ? face_list_index(path, e) : -1;
-    if (is_face) b.face_count = e.count;
     VertexLayout L;
     std::vector<double> vals(e.props.size(), 0.0);
     if (is_vertex) {
@@ -429,10 +427,7 @@ void read_ascii_body(const std::string& path, const std::string& data, const Hea
       if (L.label >= 0) b.labels.assign(rows, 0);
       rec.resize(e.props.size());
     }
-    if (is_face) {
-      fl = face_list_index(path, e);
-      b.face_count = e.count;
-    }
+    if (is_face) fl = face_list_index(path, e);
     for (std::size_t i = 0; i < e.count; ++i) {
       for (std::size_t k = 0; k < e.props.size(); ++k) {
         const Property& pr = e.props[k];
