@@ -204,6 +204,87 @@ void table_row(std::ostringstream& md, const std::vector<std::string>& cells) {
   md << '\n';
 }
 
+/// Relative tables along one axis: the parameter sets (reference "default") when `along_sets`,
+/// else the robustness options (reference "none"). Per group of the other variant fields and
+/// noise level, each member's dataset mean is divided by the reference's, both over the models
+/// that have the metric for both. Appends Markdown tables to `md`; returns the JSON groups.
+json relative_tables(const std::vector<Rec>& recs, const std::vector<RowKey>& rows, const std::vector<double>& noises,
+                     std::size_t n_models, bool along_sets, std::ostringstream& md) {
+  const std::string ref = along_sets ? "default" : "none";
+  const auto member_of = [&](const std::string& set, const std::string& robustness) -> const std::string& {
+    return along_sets ? set : robustness;
+  };
+  const auto other_of = [&](const std::string& set, const std::string& robustness) -> const std::string& {
+    return along_sets ? robustness : set;
+  };
+  std::vector<std::pair<std::string, std::string>> groups;  // (method, other field)
+  for (const RowKey& k : rows) {
+    const std::pair<std::string, std::string> g{k.method, other_of(k.set, k.robustness)};
+    if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
+  }
+  json out = json::array();
+  for (const auto& [method, other] : groups) {
+    std::vector<std::string> members;
+    for (const RowKey& k : rows)
+      if (k.method == method && other_of(k.set, k.robustness) == other) members.push_back(member_of(k.set, k.robustness));
+    if (members.size() < 2 || std::find(members.begin(), members.end(), ref) == members.end()) continue;
+    for (double nz : noises) {
+      const auto in_group = [&](const Rec& r) {
+        return r.method() == method && other_of(r.set, r.robustness) == other && r.noise == nz;
+      };
+      json jrows = json::array();
+      std::ostringstream tt;
+      bool any = false;
+      for (const std::string& s : members) {
+        json rel = json::object();
+        std::vector<std::string> cells = {md_escape(s)};
+        for (const char* m : kReconMetrics) {
+          std::set<std::string> with_member, with_ref;
+          for (const Rec& r : recs) {
+            if (!r.ok || !in_group(r) || !r.metrics.count(m)) continue;
+            if (member_of(r.set, r.robustness) == s) with_member.insert(r.model);
+            if (member_of(r.set, r.robustness) == ref) with_ref.insert(r.model);
+          }
+          std::set<std::string> common;
+          for (const auto& x : with_member)
+            if (with_ref.count(x)) common.insert(x);
+          const auto keep = [&](const std::string& who) {
+            return [&, who](const Rec& r) {
+              return in_group(r) && member_of(r.set, r.robustness) == who && common.count(r.model) > 0;
+            };
+          };
+          const Agg a = aggregate(recs, keep(s), m, false);
+          const Agg d = aggregate(recs, keep(ref), m, false);
+          if (a.mean && d.mean && *d.mean != 0) {
+            const double ratio = *a.mean / *d.mean;
+            rel[m] = {{"ratio", ratio}, {"models", common.size()}};
+            std::string cell_text = fixed3(ratio);
+            if (common.size() < n_models)
+              cell_text += " (" + std::to_string(common.size()) + "/" + std::to_string(n_models) + ")";
+            cells.push_back(cell_text);
+            any = true;
+          } else {
+            rel[m] = {{"ratio", nullptr}, {"models", common.size()}};
+            cells.push_back("-");
+          }
+        }
+        jrows.push_back({{along_sets ? "parameter_set" : "robustness", s}, {"relative", rel}});
+        table_row(tt, cells);
+      }
+      if (!any) continue;
+      out.push_back({{"method", method}, {along_sets ? "robustness" : "parameter_set", other}, {"noise", nz},
+                     {"rows", jrows}});
+      md << "\n### " << md_escape(method);
+      if (!along_sets) md << ", " << md_escape(other);
+      else if (!other.empty()) md << ", " << md_escape(other);
+      md << ", noise " << noise_text(nz) << "\n\n";
+      table_header(md, {along_sets ? "Parameters" : "Robustness", "CD", "F1", "NC", "ECD", "EF1"});
+      md << tt.str();
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<json> collect_case_records(const std::vector<std::string>& dirs, std::vector<std::string>& unreadable) {
@@ -433,77 +514,21 @@ Report build_report(const std::vector<json>& records, const std::vector<std::str
 
   // ---- Ablation: each metric relative to the "default" set (tab:ablation).
   {
-    json groups = json::array();
     std::ostringstream t;
-    std::vector<RowKey> groups_keys;  // (method, "", robustness)
-    for (const RowKey& k : recon_rows) {
-      const RowKey g{k.method, "", k.robustness};
-      if (std::find_if(groups_keys.begin(), groups_keys.end(), [&](const RowKey& x) {
-            return x.method == g.method && x.robustness == g.robustness;
-          }) == groups_keys.end())
-        groups_keys.push_back(g);
-    }
-    for (const RowKey& g : groups_keys) {
-      std::vector<std::string> sets;
-      for (const RowKey& k : recon_rows)
-        if (k.method == g.method && k.robustness == g.robustness) sets.push_back(k.set);
-      if (sets.size() < 2 || std::find(sets.begin(), sets.end(), "default") == sets.end()) continue;
-      for (double nz : noises) {
-        json rows = json::array();
-        std::ostringstream tt;
-        bool any = false;
-        for (const std::string& s : sets) {
-          json rel = json::object();
-          std::vector<std::string> cells = {md_escape(s)};
-          for (std::size_t i = 0; i < 5; ++i) {
-            const std::string m = kReconMetrics[i];
-            // Models that have the metric for both this set and the default.
-            std::set<std::string> with_set, with_default;
-            for (const Rec& r : recs) {
-              if (!r.ok || r.method() != g.method || r.robustness != g.robustness || r.noise != nz) continue;
-              if (!r.metrics.count(m)) continue;
-              if (r.set == s) with_set.insert(r.model);
-              if (r.set == "default") with_default.insert(r.model);
-            }
-            std::set<std::string> common;
-            for (const auto& x : with_set)
-              if (with_default.count(x)) common.insert(x);
-            const auto keep = [&](const std::string& set) {
-              return [&, set](const Rec& r) {
-                return r.method() == g.method && r.robustness == g.robustness && r.noise == nz && r.set == set &&
-                       common.count(r.model) > 0;
-              };
-            };
-            const Agg a = aggregate(recs, keep(s), m, false);
-            const Agg d = aggregate(recs, keep("default"), m, false);
-            if (a.mean && d.mean && *d.mean != 0) {
-              const double ratio = *a.mean / *d.mean;
-              rel[m] = {{"ratio", ratio}, {"models", common.size()}};
-              std::string c = fixed3(ratio);
-              if (common.size() < n_models)
-                c += " (" + std::to_string(common.size()) + "/" + std::to_string(n_models) + ")";
-              cells.push_back(c);
-              any = true;
-            } else {
-              rel[m] = {{"ratio", nullptr}, {"models", common.size()}};
-              cells.push_back("-");
-            }
-          }
-          rows.push_back({{"parameter_set", s}, {"relative", rel}});
-          table_row(tt, cells);
-        }
-        if (!any) continue;
-        groups.push_back({{"method", g.method}, {"robustness", g.robustness}, {"noise", nz}, {"rows", rows}});
-        t << "\n### " << md_escape(g.method) << (g.robustness.empty() ? "" : ", " + md_escape(g.robustness))
-          << ", noise " << noise_text(nz) << "\n\n";
-        table_header(t, {"Parameters", "CD", "F1", "NC", "ECD", "EF1"});
-        t << tt.str();
-      }
-    }
-    summary["ablation"] = groups;
-    if (!groups.empty())
+    summary["ablation"] = relative_tables(recs, recon_rows, noises, n_models, true, t);
+    if (!summary["ablation"].empty())
       md << "\n## Ablation (each metric relative to the \"default\" set; ratios of dataset means over the "
             "models that have both)\n"
+         << t.str();
+  }
+
+  // ---- Robustness: each metric relative to the unperturbed option "none" (sec:limitation).
+  {
+    std::ostringstream t;
+    summary["robustness"] = relative_tables(recs, recon_rows, noises, n_models, false, t);
+    if (!summary["robustness"].empty())
+      md << "\n## Robustness (each metric relative to \"none\", the unperturbed run; ratios of dataset means "
+            "over the models that have both)\n"
          << t.str();
   }
 

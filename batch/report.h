@@ -9,7 +9,8 @@
 /// x1e2 (paper Tables tab:quantitative and tab:quantitative_noisefree); summary.json keeps raw values.
 /// A cell averaged over fewer models than the dataset has is marked "(k/n)". The ablation table
 /// divides the dataset mean of each set by that of the "default" set over the models that have
-/// both (paper Table tab:ablation), per method, robustness option and noise level.
+/// both (paper Table tab:ablation), per method, robustness option and noise level; the robustness
+/// table does the same for the robustness options against "none" (paper Sec. sec:limitation).
 
 #include <nlohmann/json.hpp>
 

@@ -200,6 +200,32 @@ TEST(Report, FailedCasesAreListedInExperimentOrder) {
   EXPECT_EQ(order, (std::vector<std::string>{"e1a", "e1b", "e2", "e3"}));
 }
 
+TEST(Report, RobustnessTablesAreRelativeToNone) {
+  std::vector<json> recs;
+  const auto add = [&](int model, const std::string& robustness, int order, double cd, double ef1) {
+    json r = record(model, 0, 1, 0, 0, {{"cd", cd}, {"ef1", ef1}}, true);
+    r["parameters"]["robustness"] = robustness;
+    r["parameters"]["order"]["robustness"] = order;
+    r["id"] = r["id"].get<std::string>() + "/" + robustness;
+    recs.push_back(r);
+  };
+  add(0, "none", 0, 1e-5, 0.8);
+  add(1, "none", 0, 3e-5, 0.6);
+  add(0, "flip=0.1", 1, 3e-5, 0.4);
+  add(1, "flip=0.1", 1, 5e-5, 0.3);
+  const Report rep = build_report(recs, {});
+  const std::string& md = rep.markdown;
+  expect_contains(md, "| Method | Parameters | Robustness | Noise | CD x1e4 | F1 | NC | ECD x1e2 | EF1 |");
+  expect_contains(md, "| rfeps+rpd | default | flip=0.1 | 0% | 0.400 | - | - | - | 0.350 |");
+  expect_contains(md, "### rfeps+rpd, default, noise 0%");
+  expect_contains(md, "| Robustness | CD | F1 | NC | ECD | EF1 |");
+  expect_contains(md, "| none | 1.000 | - | - | - | 1.000 |");
+  expect_contains(md, "| flip=0.1 | 2.000 | - | - | - | 0.500 |");
+  ASSERT_EQ(rep.summary["robustness"].size(), 1u);
+  EXPECT_NEAR(rep.summary["robustness"][0]["rows"][1]["relative"]["cd"]["ratio"].get<double>(), 2.0, 1e-12);
+  EXPECT_TRUE(rep.summary["ablation"].empty());  // a single parameter set
+}
+
 TEST(Report, EmptyFolderGivesAnEmptyReport) {
   test::TempDir dir;
   const Report rep = write_report({dir.str()}, dir.str());
