@@ -136,9 +136,17 @@ void remove_stale_temporaries(const fs::path& dir) {
 
 }  // namespace
 
+void RunOptions::validate() const {
+  if (jobs == 0) throw InvalidInputError("run_batch: jobs must be at least 1");
+  if (shard.count == 0 || shard.index >= shard.count)
+    throw InvalidInputError("run_batch: shard " + std::to_string(shard.index) + "/" + std::to_string(shard.count) +
+                            ": expected 0 <= index < count");
+  if (omp_threads < 0) throw InvalidInputError("run_batch: omp_threads must be >= 0 (0 = automatic)");
+}
+
 BatchResult run_batch(const std::vector<Case>& cases, const std::string& out_dir, const RunOptions& options,
                       const Executor& executor) {
-  if (options.jobs == 0) throw InvalidInputError("run_batch: jobs must be at least 1");
+  options.validate();
   if (!executor.run) throw InvalidInputError("run_batch: no executor");
   const Stopwatch clock;
   const std::vector<std::size_t> mine = shard_indices(cases, options.shard);

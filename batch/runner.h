@@ -62,6 +62,8 @@ struct RunOptions {
   /// OpenMP threads inside each case; 0 = threads_per_case(jobs, omp_get_num_procs()).
   int omp_threads = 0;
   std::function<void(const Progress&)> progress;  ///< called serialized, from worker threads
+  /// Throws InvalidInputError for jobs = 0, shard.index >= shard.count or omp_threads < 0.
+  void validate() const;
 };
 
 enum class CaseStatus { Ok, Failed, ReusedOk, ReusedFailed };

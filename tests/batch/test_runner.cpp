@@ -352,6 +352,13 @@ TEST(Runner, ShardRunsOnlyItsSlice) {
   RunOptions zero_jobs;
   zero_jobs.jobs = 0;
   EXPECT_THROW(run_batch(cases, out.str(), zero_jobs, counting_executor(calls, m, all)), InvalidInputError);
+  RunOptions bad_shard;
+  bad_shard.shard = {2, 2};
+  EXPECT_THROW(run_batch(cases, out.str(), bad_shard, counting_executor(calls, m, all)), InvalidInputError);
+  RunOptions bad_omp;
+  bad_omp.omp_threads = -1;
+  EXPECT_THROW(run_batch(cases, out.str(), bad_omp, counting_executor(calls, m, all)), InvalidInputError);
+  EXPECT_THROW(run_batch(cases, out.str(), {}, Executor{"none", {}}), InvalidInputError);
 }
 
 }  // namespace
