@@ -7,9 +7,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string_view>
 #include <tuple>
 #include <utility>
 
@@ -29,6 +32,39 @@ std::string at_line(const std::string& path, const YAML::Node& node) {
   const YAML::Mark m = node.Mark();
   if (m.line < 0) return path;
   return path + ":" + std::to_string(m.line + 1);
+}
+
+// ABC files are dominated by their `surfaces:` section (per-face indices and per-vertex
+// parameters), which is ignored. Parsing only the top-level `curves:` section is several times
+// faster; the other sections' lines are blanked (not removed) so that line numbers in error
+// messages stay right. Any line this simple scan does not understand (flow-style or multi-document
+// files, directives) disables the shortcut and the whole text is parsed.
+std::string keep_curves_section(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  bool keep = true;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view line(text.data() + pos, end - pos);
+    if (!line.empty() && line[0] != ' ' && line[0] != '\t' && line[0] != '#' && line[0] != '-' &&
+        line[0] != '\r') {
+      // A top-level key line: identifier, then ':' followed by a blank or the end of the line.
+      std::size_t k = 0;
+      while (k < line.size() && (std::isalnum(static_cast<unsigned char>(line[k])) || line[k] == '_')) ++k;
+      const bool key_line = k > 0 && k < line.size() && line[k] == ':' &&
+                            (k + 1 == line.size() || line[k + 1] == ' ' || line[k + 1] == '\r');
+      if (!key_line) return text;
+      keep = line.substr(0, k) == "curves";
+    } else if (!line.empty() && line[0] == '-' && line.size() >= 3 && line.substr(0, 3) == "---") {
+      return text;
+    }
+    if (keep) out.append(line);
+    if (end < text.size()) out.push_back('\n');
+    pos = end + 1;
+  }
+  return out;
 }
 
 }  // namespace
@@ -156,20 +192,24 @@ std::vector<std::string> abc_feature_candidates(const std::string& mesh_path) {
 }
 
 FeatureCurves read_abc_features(const std::string& yml_path, const TriangleMesh& mesh) {
+  std::string text;
   {
-    std::ifstream probe(yml_path);
-    if (!probe) throw IoError(yml_path + ": cannot open the ABC feature file");
+    std::ifstream in(yml_path, std::ios::binary);
+    if (!in) throw IoError(yml_path + ": cannot open the ABC feature file");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) throw IoError(yml_path + ": cannot read the ABC feature file");
+    text = ss.str();
   }
   YAML::Node root;
   try {
-    root = YAML::LoadFile(yml_path);
-  } catch (const YAML::BadFile&) {
-    throw IoError(yml_path + ": cannot read the ABC feature file");
+    root = YAML::Load(keep_curves_section(text));
   } catch (const YAML::Exception& e) {
     const std::string where =
         e.mark.line >= 0 ? yml_path + ":" + std::to_string(e.mark.line + 1) : yml_path;
     throw InvalidInputError(where + ": invalid YAML: " + e.msg);
   }
+  if (!root || root.IsNull()) throw InvalidInputError(yml_path + ": no 'curves' key");
   if (!root.IsMap())
     throw InvalidInputError(yml_path + ": expected a mapping with a 'curves' key at the top level");
   const YAML::Node curves = root["curves"];

@@ -147,6 +147,30 @@ surfaces:
   EXPECT_EQ(c.curves[1].row(3), mesh_.V.row(5));
 }
 
+TEST_F(AbcYaml, SectionOrderFlowStyleAndLineNumbersAfterSkippedSections) {
+  // `surfaces` first (its content is skipped, its lines still count).
+  const std::string text = "surfaces:\n- type: Plane\n  face_indices:\n  - 0\n  - 1\n"
+                           "curves:\n- sharp: true\n  vert_indices: [1, 2]\n";
+  FeatureCurves c = read_abc_features(write("s.yml", text), mesh_);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c.curves[0].row(1), mesh_.V.row(2));
+  const std::string m = error_of("surfaces:\n- type: Plane\n  face_indices: [0, 1]\n"
+                                 "curves:\n- sharp: true\n  vert_indices:\n  - 1\n  - 99\n");
+  EXPECT_NE(m.find("bad.yml:8:"), std::string::npos) << m;
+  // A flow-style document is parsed as a whole.
+  c = read_abc_features(write("f.yml", "{curves: [{sharp: true, vert_indices: [3, 4, 5]}], "
+                                       "surfaces: [{type: Plane}]}\n"),
+                        mesh_);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c.curves[0].rows(), 3);
+  // Indentless and indented sequences, comments, CRLF line ends.
+  c = read_abc_features(write("i.yml", "# header\r\ncurves:\r\n  - sharp: true # yes\r\n"
+                                       "    vert_indices:\r\n      - 0\r\n      - 5\r\n"),
+                        mesh_);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c.curves[0].row(1), mesh_.V.row(5));
+}
+
 TEST_F(AbcYaml, EmptyCurveLists) {
   EXPECT_TRUE(read_abc_features(write("a.yml", "curves: []\nsurfaces: []\n"), mesh_).curves.empty());
   EXPECT_TRUE(read_abc_features(write("b.yml", "curves:\nsurfaces:\n"), mesh_).curves.empty());
