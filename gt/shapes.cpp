@@ -235,6 +235,10 @@ ShapeModel make_wedge(double dihedral_deg) {
 ShapeModel make_sphere(double radius, double chord_tolerance) {
   if (!(radius > 0) || !(chord_tolerance > 0))
     throw InvalidInputError("make_sphere: radius and chord_tolerance must be > 0");
+  // 8 subdivisions (1.3M faces) reach a deviation of about 3.1e-6 radius; finer is refused.
+  if (chord_tolerance < 4e-6 * radius)
+    throw InvalidInputError("make_sphere: chord_tolerance below 4e-6 x radius needs more than "
+                            "1.3M faces");
   const double g = (1 + std::sqrt(5.0)) / 2;
   std::vector<Eigen::Vector3d> V = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0},
                                     {0, -1, g}, {0, 1, g}, {0, -1, -g}, {0, 1, -g},
@@ -253,7 +257,7 @@ ShapeModel make_sphere(double radius, double chord_tolerance) {
     return dev;
   };
   for (int level = 0; deviation() > chord_tolerance; ++level) {
-    if (level >= 10) throw InvalidInputError("make_sphere: chord_tolerance too small");
+    if (level >= 9) throw InvalidInputError("make_sphere: chord_tolerance too small");
     std::map<std::pair<int, int>, int> mid;
     auto midpoint = [&](int a, int b) {
       const auto key = std::make_pair(std::min(a, b), std::max(a, b));

@@ -63,7 +63,8 @@ ShapeModel make_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int se
 ShapeModel make_wedge(double dihedral_deg);
 
 /// Sphere of radius `radius` centred at the origin: an icosahedron subdivided until the
-/// distance between the sphere and any triangle is below `chord_tolerance`.
+/// distance between the sphere and any triangle is below `chord_tolerance`. Throws
+/// InvalidInputError unless radius > 0 and chord_tolerance >= 4e-6 x radius.
 ShapeModel make_sphere(double radius, double chord_tolerance);
 
 /// Number of segments (a multiple of 4, at least 8) for a circle of radius `radius` so that its

@@ -230,6 +230,12 @@ TEST(Shapes, SphereIsWithinTheChordToleranceAndHasNoFeatures) {
   EXPECT_LE(dev, p.chord_tolerance);
   const MeshReport r = check_mesh(m.mesh);
   EXPECT_NEAR(r.area, kPi, kPi * 4 * p.chord_tolerance / 0.5);
+  // Coarser tolerance, coarser sphere; still within it.
+  const ShapeModel coarse = make_sphere(2.0, 1e-2);
+  EXPECT_LT(coarse.mesh.F.rows(), m.mesh.F.rows());
+  EXPECT_TRUE(check_mesh(coarse.mesh).closed_manifold());
+  EXPECT_THROW(make_sphere(0.0, 1e-3), InvalidInputError);
+  EXPECT_THROW(make_sphere(1.0, 1e-7), InvalidInputError);
 }
 
 TEST(Shapes, BlockHasTheDesignedVolumeAndFeatures) {
