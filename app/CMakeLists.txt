@@ -3,5 +3,8 @@ add_executable(rfeps
   cmd_shapes.cpp
   cmd_sample.cpp
   cmd_eval.cpp
+  cmd_batch.cpp
+  cmd_report.cpp
+  batch_executor.cpp
 )
-target_link_libraries(rfeps PRIVATE rfeps::eval rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(rfeps PRIVATE rfeps::batch rfeps::eval rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)

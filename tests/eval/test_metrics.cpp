@@ -439,7 +439,7 @@ TEST(Consolidation, EvaluateNormalizesPointsAndCurvesWithTheGt) {
   EXPECT_NEAR(static_cast<double>(r.consolidation->n_oecd_points) / 5000, 12 * (1 / std::sqrt(3.0)) * 2 * 0.005 / 2.0, 0.01);
 }
 
-TEST(Params, ValidateRejectsBadValues) {
+TEST(EvalParamsCheck, ValidateRejectsBadValues) {
   EXPECT_NO_THROW(EvalParams{}.validate());
   auto bad = [](auto set) {
     EvalParams p;

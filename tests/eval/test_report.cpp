@@ -31,7 +31,7 @@ EvalResult full_result(bool with_points, bool with_curves) {
   return evaluate(in, p);
 }
 
-TEST(Report, ContractKeysHoldTheRawValues) {
+TEST(EvalReport, ContractKeysHoldTheRawValues) {
   const EvalResult r = full_result(true, true);
   const json j = json::parse(report_json(r, {"gt.ply", "rec.ply", "pts.ply", "dihedral:30"}));
   EXPECT_EQ(j.at("schema_version"), kReportSchemaVersion);
@@ -72,7 +72,7 @@ TEST(Report, ContractKeysHoldTheRawValues) {
   EXPECT_TRUE(j.at("timings_s").contains("total"));
 }
 
-TEST(Report, OnlyApplicableMetricsAreWritten) {
+TEST(EvalReport, OnlyApplicableMetricsAreWritten) {
   const EvalResult r = full_result(true, false);
   const json j = json::parse(report_json(r, {"gt.ply", "rec.ply", "", ""}));
   EXPECT_TRUE(j.at("metrics").contains("ocd"));
@@ -83,7 +83,7 @@ TEST(Report, OnlyApplicableMetricsAreWritten) {
   EXPECT_TRUE(k.at("metrics").contains("cd"));
 }
 
-TEST(Report, SummaryScalesAsThePaper) {
+TEST(EvalReport, SummaryScalesAsThePaper) {
   const EvalResult r = full_result(true, true);
   const std::string s = format_summary(r);
   char cd[32];
@@ -97,7 +97,7 @@ TEST(Report, SummaryScalesAsThePaper) {
   EXPECT_NE(s.find("OECD"), std::string::npos);
 }
 
-TEST(Report, WriteIsAtomicAndReadable) {
+TEST(EvalReport, WriteIsAtomicAndReadable) {
   const auto dir = std::filesystem::temp_directory_path() / "rfeps_test_report";
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "r.json").string();

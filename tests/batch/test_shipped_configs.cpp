@@ -1,0 +1,89 @@
+// The experiment configs and manifests shipped in configs/ parse, and expand to the documented
+// number of cases.
+#include "batch/cases.h"
+#include "batch/experiment.h"
+#include "batch/manifest.h"
+#include "core/errors.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace rfeps::batch {
+namespace {
+
+const std::string kConfigs = std::string(RFEPS_SOURCE_DIR) + "/configs/";
+
+std::size_t sets_times_robustness(const Experiment& x) {
+  return x.parameter_sets.size() * std::max<std::size_t>(1, x.robustness.size());
+}
+
+TEST(ShippedConfigs, ExperimentsParseAndExpand) {
+  const Manifest smoke = load_manifest(kConfigs + "datasets/smoke.json");
+  ASSERT_EQ(smoke.models.size(), 2u);
+  // A dataset of 10 built-in shapes (configs/datasets/builtin.json of the gt module has the same).
+  const Manifest builtin = parse_manifest(nlohmann::json::parse(R"({"models": [
+      {"name": "cube", "shape": "cube"}, {"name": "block", "shape": "block"}, {"name": "lbracket", "shape": "lbracket"},
+      {"name": "cylinder", "shape": "cylinder"}, {"name": "sphere", "shape": "sphere"}, {"name": "w30", "shape": "wedge30"},
+      {"name": "w60", "shape": "wedge60"}, {"name": "w90", "shape": "wedge90"}, {"name": "w120", "shape": "wedge120"},
+      {"name": "w150", "shape": "wedge150"}]})"), "builtin", ".");
+  ASSERT_EQ(builtin.models.size(), 10u);
+
+  const Experiment paper = load_experiment(kConfigs + "experiments/paper_defaults.json");
+  EXPECT_EQ(paper.n_points, 50000u);
+  EXPECT_EQ(paper.noise_levels, (std::vector<double>{0, 0.0025, 0.005, 0.01}));
+  EXPECT_EQ(expand_cases(builtin, paper).size(), 10u * 4u);
+
+  const Experiment ablation = load_experiment(kConfigs + "experiments/ablation.json");
+  EXPECT_EQ(ablation.parameter_sets.size(), 1u + 4u + 3u + 3u);
+  EXPECT_EQ(ablation.parameter_sets[2].name, "xi=0.1");
+  EXPECT_EQ(ablation.parameter_sets[5].name, "r=1.5");
+  EXPECT_EQ(ablation.parameter_sets[10].name, "mu=0.001");
+  EXPECT_EQ(expand_cases(smoke, ablation).size(), 2u * 2u * 11u);
+
+  const Experiment kmeans = load_experiment(kConfigs + "experiments/kmeans_vs_ot.json");
+  ASSERT_EQ(kmeans.parameter_sets.size(), 2u);
+  EXPECT_EQ(kmeans.parameter_sets[1].patch, path_patch(resolve_parameter_path("edge_zone_solver"), "kmeans"));
+
+  const Experiment robust = load_experiment(kConfigs + "experiments/normal_robustness.json");
+  ASSERT_EQ(robust.robustness.size(), 7u);
+  EXPECT_EQ(robust.robustness[1].name, "flip=0.05");
+  EXPECT_EQ(robust.robustness[6].name, "tau=0.2");
+  EXPECT_EQ(sets_times_robustness(robust), 7u);
+
+  const Experiment noise = load_experiment(kConfigs + "experiments/noise_sweep.json");
+  EXPECT_EQ(expand_cases(smoke, noise).size(), 2u * 8u * 4u);
+
+  const Experiment sm = load_experiment(kConfigs + "experiments/smoke.json");
+  EXPECT_EQ(sm.n_points, 5000u);
+  const std::vector<Case> cases = expand_cases(smoke, sm);
+  ASSERT_EQ(cases.size(), 4u);
+  EXPECT_EQ(cases[1].id, "cube/noise0.005/seed1/default/rfeps+rpd");
+}
+
+TEST(ShippedConfigs, CgalManifestNeedsTheExtractedMeshes) {
+  // data/cgal/ is filled by scripts/get_cgal_meshes.sh (git-ignored): check both outcomes.
+  for (const char* name : {"datasets/cgal4.json"}) {
+    bool all = true;
+    for (const char* m : {"fandisk", "anchor", "part", "rotor"})
+      all = all && std::filesystem::exists(kConfigs + "../data/cgal/" + m + ".off");
+    if (all) {
+      const Manifest m = load_manifest(kConfigs + name);
+      ASSERT_EQ(m.models.size(), 4u);
+      EXPECT_EQ(m.models[0].name, "fandisk");
+      EXPECT_EQ(m.models[0].kind, ModelSpec::Kind::Mesh);
+      EXPECT_EQ(m.models[0].file_hash.size(), 16u);
+    } else {
+      try {
+        load_manifest(kConfigs + name);
+        ADD_FAILURE() << "expected a missing-file error";
+      } catch (const InvalidInputError& e) {
+        EXPECT_NE(std::string(e.what()).find(": file '../../data/cgal/"), std::string::npos)
+            << e.what();
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace rfeps::batch
