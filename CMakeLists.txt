@@ -55,7 +55,13 @@ target_include_directories(rfeps_options INTERFACE ${PROJECT_SOURCE_DIR})
 # Modules
 add_subdirectory(core)      # rfeps::core      types, kd-tree, spacing, normalization, I/O
 add_subdirectory(gt)        # rfeps::gt        built-in CAD shapes, feature curves, sampling, noise
+add_subdirectory(pipeline)  # rfeps::pipeline consolidation (steps 1-5) and reconstruction
+add_subdirectory(config)    # rfeps::config    JSON <-> Params
 # (modules are added here as they land: eval, pipeline, config, app)
+
+if(RFEPS_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(RFEPS_BUILD_TESTS)
   enable_testing()

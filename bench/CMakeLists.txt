@@ -1,0 +1,6 @@
+add_executable(bench_consolidation bench_consolidation.cpp)
+target_link_libraries(bench_consolidation PRIVATE rfeps::pipeline rfeps::gt benchmark::benchmark)
+
+# Accuracy/timing table of the consolidation on analytic shapes (not a benchmark harness).
+add_executable(consolidation_figures consolidation_figures.cpp)
+target_link_libraries(consolidation_figures PRIVATE rfeps::config rfeps::pipeline rfeps::gt)

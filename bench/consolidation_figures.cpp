@@ -1,0 +1,86 @@
+// Accuracy and timing figures of the consolidation (paper steps 1-5) on analytic shapes:
+//   consolidation_figures [N] [shapes,comma,separated] [noise levels,comma,separated] [JSON section]
+// prints one line per (shape, noise): edge points' distance to the GT feature edges (in delta),
+// coverage gap, mean squared distance to the GT surface before/after, orientation agreement,
+// edge-zone precision/recall against "within r of a GT edge", and per-stage times.
+#include "config/consolidation_json.h"
+#include "pipeline/consolidate.h"
+#include "tests/pipeline/analytic_shapes.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string t;
+  while (std::getline(ss, t, ',')) out.push_back(t);
+  return out;
+}
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace rfeps;
+  const std::size_t n = argc > 1 ? std::stoul(argv[1]) : 50000;
+  const auto shapes = split(argc > 2 ? argv[2] : "cube,block,wedge60,wedge120");
+  const auto levels = split(argc > 3 ? argv[3] : "0,0.0025,0.005,0.01");
+  pipeline::ConsolidationParams params;
+  if (argc > 4) params = config::consolidation_from_json(nlohmann::json::parse(argv[4]));
+  std::printf("%-9s %6s %6s %6s %6s %8s %8s %8s %7s %9s %9s %7s %6s %6s | %5s %5s %5s %5s %5s %5s %5s\n", "shape",
+              "noise", "zone", "edge", "in.1d", "med/d", "p95/d", "gap/d", "orient", "msd_in", "msd_out", "msdE/d2",
+              "prec", "rec", "T0", "T1", "T2", "T3", "T4", "T5", "tot");
+  for (const auto& name : shapes)
+    for (const auto& lv : levels) {
+      const double level = std::stod(lv);
+      const test::SampledShape s = test::sample(test::by_name(name), n, level, 7);
+      PointCloud in;
+      in.P = s.cloud.P;
+      const pipeline::ConsolidationResult r = pipeline::consolidate(in, params);
+      const double delta = r.delta;
+      const Eigen::Index np = in.P.rows();
+      std::vector<double> de;
+      std::size_t within = 0;
+      double msde = 0;
+      for (Eigen::Index i = np; i < r.cloud.P.rows(); ++i) {
+        const double d = test::distance_to_edges(s.shape, r.cloud.P.row(i).transpose());
+        de.push_back(d / delta);
+        msde += d * d;
+        if (d <= 0.1 * delta) ++within;
+      }
+      msde /= std::max<double>(1.0, static_cast<double>(de.size()));
+      const Points E = r.cloud.P.bottomRows(r.cloud.P.rows() - np);
+      const double gap = test::largest_edge_gap(s.shape, E, 0.5 * delta);
+      std::size_t agree = 0;
+      for (Eigen::Index i = 0; i < np; ++i) agree += r.step1_normals.row(i).dot(s.cloud.N.row(i)) > 0;
+      const double msd_in = test::mean_squared_distance(s.shape, in.P);
+      const double msd_out = test::mean_squared_distance(s.shape, r.cloud.P, 0, np);
+      std::size_t tp = 0, fp = 0, fn = 0;
+      for (Eigen::Index i = 0; i < np; ++i) {
+        const bool truth = test::distance_to_edges(s.shape, in.P.row(i).transpose()) <= r.radius;
+        const bool got = r.cloud.labels[static_cast<std::size_t>(i)] == 1;
+        tp += truth && got;
+        fp += !truth && got;
+        fn += truth && !got;
+      }
+      const auto& T = r.times;
+      std::printf("%-9s %6.4f %6zu %6zu %6.3f %8.4f %8.4f %8.2f %7.4f %9.3e %9.3e %7.4f %6.3f %6.3f | %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f\n",
+                  name.c_str(), level, r.edge_zone_points, r.edge_points,
+                  de.empty() ? 0.0 : static_cast<double>(within) / static_cast<double>(de.size()), quantile(de, 0.5),
+                  quantile(de, 0.95), gap / delta, static_cast<double>(agree) / static_cast<double>(np), msd_in,
+                  msd_out, msde / (delta * delta), tp + fp ? double(tp) / double(tp + fp) : 0.0,
+                  tp + fn ? double(tp) / double(tp + fn) : 0.0, T.t0, T.t1, T.t2, T.t3, T.t4, T.t5, T.total());
+      std::fflush(stdout);
+    }
+  return 0;
+}

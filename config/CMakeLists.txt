@@ -1,0 +1,5 @@
+add_library(rfeps_config
+  consolidation_json.cpp
+)
+add_library(rfeps::config ALIAS rfeps_config)
+target_link_libraries(rfeps_config PUBLIC rfeps::pipeline nlohmann_json::nlohmann_json)

@@ -1,0 +1,248 @@
+#include "config/consolidation_json.h"
+
+#include "core/errors.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <set>
+#include <utility>
+#include <vector>
+
+namespace rfeps::config {
+
+namespace {
+
+using nlohmann::json;
+
+// Reads the keys of one JSON object, remembering which were used, so that unknown keys can be
+// reported with their full path.
+class ObjectReader {
+ public:
+  ObjectReader(const json& j, std::string path) : j_(j), path_(std::move(path)) {
+    if (!j_.is_object()) throw InvalidInputError(path_ + ": expected an object");
+  }
+  std::string key_path(const std::string& k) const { return path_ + "." + k; }
+
+  void number(const std::string& k, double& v) {
+    if (const json* x = find(k)) {
+      if (!x->is_number()) throw InvalidInputError(key_path(k) + ": expected a number");
+      v = x->get<double>();
+    }
+  }
+  void integer(const std::string& k, int& v) {
+    if (const json* x = find(k)) {
+      if (!x->is_number_integer()) throw InvalidInputError(key_path(k) + ": expected an integer");
+      const auto w = x->get<std::int64_t>();
+      if (w < std::numeric_limits<int>::min() || w > std::numeric_limits<int>::max())
+        throw InvalidInputError(key_path(k) + ": integer out of range");
+      v = static_cast<int>(w);
+    }
+  }
+  void unsigned64(const std::string& k, std::uint64_t& v) {
+    if (const json* x = find(k)) {
+      if (!x->is_number_unsigned() && !(x->is_number_integer() && x->get<std::int64_t>() >= 0))
+        throw InvalidInputError(key_path(k) + ": expected a non-negative integer");
+      v = x->get<std::uint64_t>();
+    }
+  }
+  void boolean(const std::string& k, bool& v) {
+    if (const json* x = find(k)) {
+      if (!x->is_boolean()) throw InvalidInputError(key_path(k) + ": expected true or false");
+      v = x->get<bool>();
+    }
+  }
+  template <class E>
+  void enumeration(const std::string& k, E& v, const std::vector<std::pair<std::string, E>>& names) {
+    if (const json* x = find(k)) {
+      std::string allowed;
+      for (const auto& n : names) allowed += (allowed.empty() ? "" : ", ") + ("\"" + n.first + "\"");
+      if (!x->is_string()) throw InvalidInputError(key_path(k) + ": expected one of " + allowed);
+      const std::string s = x->get<std::string>();
+      for (const auto& n : names)
+        if (n.first == s) {
+          v = n.second;
+          return;
+        }
+      throw InvalidInputError(key_path(k) + ": unknown value \"" + s + "\" (expected one of " + allowed + ")");
+    }
+  }
+  /// Sub-object reader (nullptr result when the key is absent).
+  const json* object(const std::string& k) { return find(k); }
+  void finish() const {
+    for (auto it = j_.begin(); it != j_.end(); ++it)
+      if (!used_.count(it.key())) throw InvalidInputError(key_path(it.key()) + ": unknown key");
+  }
+
+ private:
+  const json* find(const std::string& k) {
+    auto it = j_.find(k);
+    if (it == j_.end()) return nullptr;
+    used_.insert(k);
+    return &*it;
+  }
+  const json& j_;
+  std::string path_;
+  std::set<std::string> used_;
+};
+
+const std::vector<std::pair<std::string, pipeline::DenoiseScaling>> kScaling = {
+    {"paper", pipeline::DenoiseScaling::Paper}, {"normalized", pipeline::DenoiseScaling::Normalized}};
+const std::vector<std::pair<std::string, pipeline::NormalOrientation>> kOrientation = {
+    {"mst", pipeline::NormalOrientation::Mst}, {"input_normals", pipeline::NormalOrientation::InputNormals}};
+const std::vector<std::pair<std::string, pipeline::EdgeZoneMethod>> kZoneMethod = {
+    {"transport", pipeline::EdgeZoneMethod::Transport}, {"kmeans", pipeline::EdgeZoneMethod::KMeans}};
+const std::vector<std::pair<std::string, pipeline::EdgeZoneCost>> kZoneCost = {
+    {"weighted_mean", pipeline::EdgeZoneCost::WeightedMean}, {"sum", pipeline::EdgeZoneCost::Sum}};
+const std::vector<std::pair<std::string, pipeline::RegularizationMethod>> kRegMethod = {
+    {"transport", pipeline::RegularizationMethod::Transport}, {"kmeans", pipeline::RegularizationMethod::KMeans}};
+const std::vector<std::pair<std::string, pipeline::RefineScope>> kScope = {
+    {"edge_zone", pipeline::RefineScope::EdgeZone},
+    {"near_edge_zone", pipeline::RefineScope::NearEdgeZone},
+    {"all", pipeline::RefineScope::All}};
+const std::vector<std::pair<std::string, pipeline::PerturbationStage>> kStage = {
+    {"none", pipeline::PerturbationStage::None},
+    {"before_edge_zone", pipeline::PerturbationStage::BeforeEdgeZone},
+    {"before_edge_points", pipeline::PerturbationStage::BeforeEdgePoints}};
+
+template <class E>
+std::string name_of(E v, const std::vector<std::pair<std::string, E>>& names) {
+  for (const auto& n : names)
+    if (n.second == v) return n.first;
+  return names.front().first;
+}
+
+// Runs `fn` on the sub-object `key` when present, then checks it for unknown keys.
+template <class Fn>
+void section(ObjectReader& parent, const std::string& key, Fn&& fn) {
+  if (const json* j = parent.object(key)) {
+    ObjectReader r(*j, parent.key_path(key));
+    fn(r);
+    r.finish();
+  }
+}
+
+// Re-throws a validate() error with the section path in front.
+template <class P>
+void validated(const P& p, const std::string& path) {
+  try {
+    p.validate();
+  } catch (const InvalidInputError& e) {
+    throw InvalidInputError(path + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::string& path) {
+  pipeline::ConsolidationParams p;
+  ObjectReader r(j, path);
+  r.boolean("normalize", p.normalize);
+  r.boolean("renormalize_after_refinement", p.renormalize_after_refinement);
+  section(r, "neighbourhood", [&](ObjectReader& s) {
+    s.number("radius", p.neighbourhood.radius);
+    s.integer("spacing_k", p.neighbourhood.spacing_k);
+    s.integer("min_points", p.neighbourhood.min_points);
+  });
+  section(r, "denoise", [&](ObjectReader& s) {
+    s.number("xi", p.denoise.xi);
+    s.enumeration("scaling", p.denoise.scaling, kScaling);
+    s.enumeration("orientation", p.denoise.orientation, kOrientation);
+    s.boolean("sharp_normals", p.denoise.sharp_normals);
+    s.integer("max_iterations", p.denoise.max_iterations);
+    s.number("relative_tolerance", p.denoise.relative_tolerance);
+    s.integer("memory", p.denoise.memory);
+  });
+  section(r, "edge_zone", [&](ObjectReader& s) {
+    s.enumeration("method", p.edge_zone.method, kZoneMethod);
+    s.number("epsilon", p.edge_zone.epsilon);
+    s.boolean("distance_weights", p.edge_zone.distance_weights);
+    s.number("angle_deg", p.edge_zone.angle_deg);
+    s.number("cost_threshold", p.edge_zone.cost_threshold);
+    s.enumeration("cost", p.edge_zone.cost, kZoneCost);
+    s.integer("max_iterations", p.edge_zone.max_iterations);
+  });
+  section(r, "normal_regularization", [&](ObjectReader& s) {
+    s.enumeration("method", p.normal_regularization.method, kRegMethod);
+    s.number("epsilon", p.normal_regularization.epsilon);
+    s.integer("max_iterations", p.normal_regularization.max_iterations);
+    s.boolean("refit_near_zone", p.normal_regularization.refit_near_zone);
+    s.integer("refit_iterations", p.normal_regularization.refit_iterations);
+    s.number("refit_angle_deg", p.normal_regularization.refit_angle_deg);
+  });
+  section(r, "refine_points", [&](ObjectReader& s) {
+    s.enumeration("scope", p.refine_points.scope, kScope);
+    s.number("angle_deg", p.refine_points.angle_deg);
+    s.integer("max_iterations", p.refine_points.max_iterations);
+    s.number("relative_tolerance", p.refine_points.relative_tolerance);
+    s.integer("memory", p.refine_points.memory);
+  });
+  section(r, "edge_points", [&](ObjectReader& s) {
+    s.number("mu", p.edge_points.mu);
+    s.number("max_shift", p.edge_points.max_shift);
+    s.integer("min_other_side", p.edge_points.min_other_side);
+    s.number("other_side_angle_deg", p.edge_points.other_side_angle_deg);
+  });
+  section(r, "perturbation", [&](ObjectReader& s) {
+    s.enumeration("stage", p.perturbation.stage, kStage);
+    s.number("flip_fraction", p.perturbation.flip_fraction);
+    s.number("tau", p.perturbation.tau);
+    s.unsigned64("seed", p.perturbation.seed);
+  });
+  r.finish();
+  validated(p.neighbourhood, path + ".neighbourhood");
+  validated(p.denoise, path + ".denoise");
+  validated(p.edge_zone, path + ".edge_zone");
+  validated(p.normal_regularization, path + ".normal_regularization");
+  validated(p.refine_points, path + ".refine_points");
+  validated(p.edge_points, path + ".edge_points");
+  validated(p.perturbation, path + ".perturbation");
+  return p;
+}
+
+json consolidation_to_json(const pipeline::ConsolidationParams& p) {
+  json j;
+  j["normalize"] = p.normalize;
+  j["renormalize_after_refinement"] = p.renormalize_after_refinement;
+  j["neighbourhood"] = {{"radius", p.neighbourhood.radius},
+                        {"spacing_k", p.neighbourhood.spacing_k},
+                        {"min_points", p.neighbourhood.min_points}};
+  j["denoise"] = {{"xi", p.denoise.xi},
+                  {"scaling", name_of(p.denoise.scaling, kScaling)},
+                  {"orientation", name_of(p.denoise.orientation, kOrientation)},
+                  {"sharp_normals", p.denoise.sharp_normals},
+                  {"max_iterations", p.denoise.max_iterations},
+                  {"relative_tolerance", p.denoise.relative_tolerance},
+                  {"memory", p.denoise.memory}};
+  j["edge_zone"] = {{"method", name_of(p.edge_zone.method, kZoneMethod)},
+                    {"epsilon", p.edge_zone.epsilon},
+                    {"distance_weights", p.edge_zone.distance_weights},
+                    {"angle_deg", p.edge_zone.angle_deg},
+                    {"cost_threshold", p.edge_zone.cost_threshold},
+                    {"cost", name_of(p.edge_zone.cost, kZoneCost)},
+                    {"max_iterations", p.edge_zone.max_iterations}};
+  j["normal_regularization"] = {{"method", name_of(p.normal_regularization.method, kRegMethod)},
+                                {"epsilon", p.normal_regularization.epsilon},
+                                {"max_iterations", p.normal_regularization.max_iterations},
+                                {"refit_near_zone", p.normal_regularization.refit_near_zone},
+                                {"refit_iterations", p.normal_regularization.refit_iterations},
+                                {"refit_angle_deg", p.normal_regularization.refit_angle_deg}};
+  j["refine_points"] = {{"scope", name_of(p.refine_points.scope, kScope)},
+                        {"angle_deg", p.refine_points.angle_deg},
+                        {"max_iterations", p.refine_points.max_iterations},
+                        {"relative_tolerance", p.refine_points.relative_tolerance},
+                        {"memory", p.refine_points.memory}};
+  j["edge_points"] = {{"mu", p.edge_points.mu},
+                      {"max_shift", p.edge_points.max_shift},
+                      {"min_other_side", p.edge_points.min_other_side},
+                      {"other_side_angle_deg", p.edge_points.other_side_angle_deg}};
+  j["perturbation"] = {{"stage", name_of(p.perturbation.stage, kStage)},
+                       {"flip_fraction", p.perturbation.flip_fraction},
+                       {"tau", p.perturbation.tau},
+                       {"seed", p.perturbation.seed}};
+  return j;
+}
+
+}  // namespace rfeps::config

@@ -1,0 +1,13 @@
+add_library(rfeps_pipeline
+  neighbourhood.cpp
+  pca_normals.cpp
+  denoise.cpp
+  edge_zone.cpp
+  normal_regularization.cpp
+  refine_points.cpp
+  edge_points.cpp
+  perturb_normals.cpp
+  consolidate.cpp
+)
+add_library(rfeps::pipeline ALIAS rfeps_pipeline)
+target_link_libraries(rfeps_pipeline PUBLIC rfeps::core)

@@ -1,0 +1,122 @@
+#include "pipeline/consolidate.h"
+
+#include "core/errors.h"
+#include "core/normalize.h"
+#include "core/stopwatch.h"
+
+namespace rfeps::pipeline {
+
+void ConsolidationParams::validate() const {
+  neighbourhood.validate();
+  denoise.validate();
+  edge_zone.validate();
+  normal_regularization.validate();
+  refine_points.validate();
+  edge_points.validate();
+  perturbation.validate();
+}
+
+ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationParams& params,
+                                const ProgressCallback& progress) {
+  params.validate();
+  cloud.validate("consolidate input");
+  if (cloud.size() < params.neighbourhood.spacing_k + 1)
+    throw InvalidInputError("consolidate: need at least " + std::to_string(params.neighbourhood.spacing_k + 1) +
+                            " points, got " + std::to_string(cloud.size()));
+  auto report = [&](double f) {
+    if (progress && !progress(f)) throw Cancelled("consolidation cancelled");
+  };
+  ConsolidationResult res;
+  ConsolidationTimes& T = res.times;
+  res.input_points = static_cast<std::size_t>(cloud.size());
+
+  Similarity sim;
+  Points P;
+  NeighbourhoodResult nbr;
+  {
+    ScopedTimer t(T.t0);
+    if (params.normalize) sim = fit_normalization(cloud.P, Normalization::UnitCube);
+    P = cloud.P;
+    sim.apply(P);
+    nbr = build_neighbourhoods(P, params.neighbourhood);
+  }
+  res.delta_normalized = nbr.delta;
+  res.delta = nbr.delta * sim.scale;
+  res.radius = nbr.r * sim.scale;
+  res.fallback_neighbourhoods = nbr.fallback_count;
+  report(0.05);
+
+  DenoiseResult d;
+  {
+    ScopedTimer t(T.t1);
+    d = denoise(P, nbr.nb, nbr.delta, params.denoise, cloud.N);
+  }
+  res.components = d.components;
+  res.denoise_iterations = d.iterations;
+  res.step1_normals = d.N;
+  report(0.45);
+
+  const NormalPerturbationParams& pp = params.perturbation;
+  if (pp.stage == PerturbationStage::BeforeEdgeZone) res.flipped_normals = perturb_normals(d.N, pp);
+
+  EdgeZoneResult ez;
+  {
+    ScopedTimer t(T.t2);
+    ez = edge_zone(d.P, d.N, nbr.nb, params.edge_zone);
+  }
+  res.edge_zone_points = ez.count;
+  res.thin_rejected = ez.thin;
+  report(0.6);
+
+  NormalRegularizationResult nr;
+  {
+    ScopedTimer t(T.t3);
+    nr = regularize_normals(d.P, d.N, nbr.nb, ez.in_zone, params.normal_regularization);
+  }
+  report(0.65);
+
+  RefinePointsResult rp;
+  {
+    ScopedTimer t(T.t4);
+    rp = refine_points(d.P, nr.N, nbr.nb, nbr.delta, ez.in_zone, params.refine_points);
+    if (params.renormalize_after_refinement) {
+      Points S = sharp_pca_normals(rp.P, nbr.nb);
+      orient_normals_like(nr.N, S);
+      for (Eigen::Index i = 0; i < S.rows(); ++i)
+        if (!ez.in_zone[static_cast<std::size_t>(i)]) nr.N.row(i) = S.row(i);
+    }
+  }
+  res.refine_iterations = rp.iterations;
+  report(0.95);
+
+  if (pp.stage == PerturbationStage::BeforeEdgePoints) res.flipped_normals = perturb_normals(nr.N, pp);
+
+  EdgePointsResult ep;
+  {
+    ScopedTimer t(T.t5);
+    ep = generate_edge_points(rp.P, nr.N, nbr.nb, ez.in_zone, nbr.delta, params.edge_points);
+  }
+  res.edge_points = static_cast<std::size_t>(ep.P.rows());
+  res.edge_points_dropped = ep.dropped;
+
+  const Eigen::Index n = P.rows(), m = ep.P.rows();
+  res.cloud.P.resize(n + m, 3);
+  res.cloud.N.resize(n + m, 3);
+  res.cloud.P.topRows(n) = rp.P;
+  res.cloud.P.bottomRows(m) = ep.P;
+  res.cloud.N.topRows(n) = nr.N;
+  res.cloud.N.bottomRows(m) = ep.N;
+  sim.invert(res.cloud.P);
+  res.cloud.labels.resize(static_cast<std::size_t>(n + m));
+  for (Eigen::Index i = 0; i < n; ++i)
+    res.cloud.labels[static_cast<std::size_t>(i)] =
+        static_cast<std::uint8_t>(ez.in_zone[static_cast<std::size_t>(i)] ? PointLabel::EdgeZone : PointLabel::OffEdge);
+  for (Eigen::Index i = n; i < n + m; ++i)
+    res.cloud.labels[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(PointLabel::EdgePoint);
+  report(1.0);
+  log_info("consolidate: ", n, " points, delta ", res.delta, ", ", ez.count, " in the edge zone, ", m,
+           " edge points, ", T.total(), " s");
+  return res;
+}
+
+}  // namespace rfeps::pipeline

@@ -1,0 +1,81 @@
+#pragma once
+/// \file consolidate.h
+/// Point consolidation, paper steps 1 to 5 (Sec. 3.1-3.3): neighbourhoods, joint denoising and
+/// normal initialization (eq:denoise_init), edge zone (eq:edge_zone), normal regularization
+/// (eq:three), point refinement (eq:refinement) and edge-point generation (equa:6).
+/// The input is mapped to the paper's frame ([-0.5,0.5]^3, longest side 1) for the computation and
+/// the output is mapped back to the input's frame.
+
+#include "core/log.h"
+#include "core/types.h"
+#include "pipeline/denoise.h"
+#include "pipeline/edge_points.h"
+#include "pipeline/edge_zone.h"
+#include "pipeline/neighbourhood.h"
+#include "pipeline/normal_regularization.h"
+#include "pipeline/perturb_normals.h"
+#include "pipeline/refine_points.h"
+
+#include <cstddef>
+
+namespace rfeps::pipeline {
+
+struct ConsolidationParams {
+  /// Normalize the input into [-0.5,0.5]^3 before computing (paper); false computes in the input
+  /// frame (epsilon of eq:edge_zone and the Paper form of eq:denoise_init then change meaning).
+  bool normalize = true;
+  /// After step 4, re-estimate the normals of the off-edge points as sharp PCA normals of the
+  /// refined positions (oriented as before) for step 5 (our deviation; false = the paper, where
+  /// step 5 uses the step-1 normals of off-edge neighbours).
+  bool renormalize_after_refinement = true;
+  NeighbourhoodParams neighbourhood;                 ///< step 0: delta, r-balls
+  DenoiseParams denoise;                             ///< step 1
+  EdgeZoneParams edge_zone;                          ///< step 2
+  NormalRegularizationParams normal_regularization;  ///< step 3
+  RefinePointsParams refine_points;                  ///< step 4
+  EdgePointsParams edge_points;                      ///< step 5
+  NormalPerturbationParams perturbation;             ///< robustness experiments (off by default)
+  /// Validates every stage's parameters (throws InvalidInputError).
+  void validate() const;
+};
+
+/// Wall-clock seconds per stage.
+struct ConsolidationTimes {
+  double t0 = 0;  ///< normalization, spacing delta, neighbourhoods
+  double t1 = 0;  ///< step 1: PCA normals, orientation, denoising
+  double t2 = 0;  ///< step 2: edge zone
+  double t3 = 0;  ///< step 3: normal regularization
+  double t4 = 0;  ///< step 4: point refinement
+  double t5 = 0;  ///< step 5: edge-point generation
+  double total() const { return t0 + t1 + t2 + t3 + t4 + t5; }
+};
+
+struct ConsolidationResult {
+  /// The augmented set in the input frame: the #P consolidated input points (labels OffEdge or
+  /// EdgeZone) followed by the generated edge points (label EdgePoint), with unit normals.
+  PointCloud cloud;
+  double delta = 0;             ///< average spacing in the input frame
+  double delta_normalized = 0;  ///< average spacing in the paper's frame
+  double radius = 0;            ///< r-ball radius in the input frame
+  ConsolidationTimes times;
+  std::size_t input_points = 0;
+  std::size_t edge_zone_points = 0;   ///< step 2, label 1
+  std::size_t thin_rejected = 0;      ///< step 2, situation 3
+  std::size_t edge_points = 0;        ///< step 5, label 2 (added)
+  std::size_t edge_points_dropped = 0;
+  std::size_t fallback_neighbourhoods = 0;  ///< points with the kNN fallback
+  int components = 0;                 ///< components of the neighbourhood graph (orientation)
+  int denoise_iterations = 0;
+  int refine_iterations = 0;
+  std::size_t flipped_normals = 0;    ///< perturbation experiments
+  Points step1_normals;               ///< #P by 3 normals after step 1 (input frame), for diagnostics
+};
+
+/// Runs steps 0-5 on `cloud` (positions required; its normals are used only when
+/// params.denoise.orientation == InputNormals). `progress` (may be empty) is called after each
+/// stage with the completed fraction; returning false throws Cancelled.
+/// Throws InvalidInputError on invalid parameters or input (fewer than 7 points, NaN, ...).
+ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationParams& params,
+                                const ProgressCallback& progress = {});
+
+}  // namespace rfeps::pipeline

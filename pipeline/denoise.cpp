@@ -1,0 +1,219 @@
+#include "pipeline/denoise.h"
+
+#include "core/errors.h"
+#include "core/log.h"
+#include "pipeline/neighbourhood.h"
+
+#include <LBFGS.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace rfeps::pipeline {
+
+void DenoiseParams::validate() const {
+  if (!(xi >= 0) || !std::isfinite(xi)) throw InvalidInputError("denoise.xi must be finite and >= 0");
+  if (max_iterations < 0) throw InvalidInputError("denoise.max_iterations must be >= 0");
+  if (!(relative_tolerance >= 0)) throw InvalidInputError("denoise.relative_tolerance must be >= 0");
+  if (memory < 1) throw InvalidInputError("denoise.memory must be >= 1");
+}
+
+DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, double delta,
+                                   const DenoiseParams& params)
+    : P_(P), nb_(nb), delta_(delta), params_(params) {
+  if (nb.size() != static_cast<std::size_t>(P.rows()))
+    throw InvalidInputError("denoise: the neighbourhoods do not match the points");
+  if (!(delta > 0)) throw InvalidInputError("denoise: delta must be > 0");
+  const ReverseEntries rev = transpose_neighbourhoods(nb);
+  rev_offset_ = rev.offset;
+  rev_entry_ = rev.entry;
+  const Eigen::Index n = P.rows();
+  n_.resize(n, 3);
+  q_.resize(n, 3);
+  gq_own_.resize(n, 3);
+  gn_.resize(n, 3);
+  w_.resize(3 * nb.index.size());
+  f_.resize(static_cast<std::size_t>(n));
+}
+
+Eigen::VectorXd DenoiseObjective::initial_x(const Points& N) const {
+  Eigen::VectorXd x(3 * N.rows());
+  for (Eigen::Index i = 0; i < N.rows(); ++i) {
+    const double z = std::max(-1.0, std::min(1.0, N(i, 2)));
+    x(3 * i) = 0;
+    x(3 * i + 1) = std::acos(z);
+    x(3 * i + 2) = std::atan2(N(i, 1), N(i, 0));
+  }
+  return x;
+}
+
+void DenoiseObjective::decode(const Eigen::VectorXd& x, Points& P_out, Points& N_out) const {
+  const Eigen::Index n = P_.rows();
+  P_out.resize(n, 3);
+  N_out.resize(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double u = x(3 * i + 1), v = x(3 * i + 2);
+    const Eigen::RowVector3d nn(std::sin(u) * std::cos(v), std::sin(u) * std::sin(v), std::cos(u));
+    N_out.row(i) = nn;
+    P_out.row(i) = P_.row(i) + delta_ * x(3 * i) * nn;
+  }
+}
+
+// Gradient derivation (f_i = c_i ||g_i||^2, g_i = M_i n_i = sum_j a_ij d_ij, d_ij = q_i - q_j,
+// a_ij = d_ij . n_i, b_ij = d_ij . g_i):
+//   df_i = 2 c_i sum_j dd_ij . (b_ij n_i + a_ij g_i) + 2 c_i dn_i . (M_i g_i),
+// with dd_ij = dq_i - dq_j and q_i = p_i + delta x_i n_i. The per-entry vectors
+// w_ij = 2 c_i (b_ij n_i + a_ij g_i) are added to point i and subtracted from point j; the
+// subtraction is gathered through the transposed neighbourhoods, in a fixed order, so the result
+// does not depend on the number of threads.
+double DenoiseObjective::operator()(const Eigen::VectorXd& x, Eigen::VectorXd* grad) {
+  const Eigen::Index n = P_.rows();
+  const bool paper = params_.scaling == DenoiseScaling::Paper;
+  const double d2 = delta_ * delta_;
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double u = x(3 * i + 1), v = x(3 * i + 2);
+    const double su = std::sin(u), cu = std::cos(u), sv = std::sin(v), cv = std::cos(v);
+    n_(i, 0) = su * cv;
+    n_(i, 1) = su * sv;
+    n_(i, 2) = cu;
+    const double e = delta_ * x(3 * i);
+    for (int c = 0; c < 3; ++c) q_(i, c) = P_(i, c) + e * n_(i, c);
+  }
+#pragma omp parallel for schedule(dynamic, 512)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto s = static_cast<std::size_t>(i);
+    const std::size_t b0 = nb_.offset[s], b1 = nb_.offset[s + 1];
+    const Eigen::Vector3d qi = q_.row(i).transpose(), ni = n_.row(i).transpose();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for (std::size_t e = b0; e < b1; ++e) {
+      const Eigen::Vector3d d = qi - q_.row(nb_.index[e]).transpose();
+      g += d.dot(ni) * d;
+    }
+    const double k = static_cast<double>(b1 - b0);
+    const double c = paper ? 1.0 : 1.0 / (k * k * d2 * d2);
+    f_[s] = c * g.squaredNorm();
+    if (!grad) continue;
+    Eigen::Vector3d own = Eigen::Vector3d::Zero(), mg = Eigen::Vector3d::Zero();
+    for (std::size_t e = b0; e < b1; ++e) {
+      const Eigen::Vector3d d = qi - q_.row(nb_.index[e]).transpose();
+      const double a = d.dot(ni), b = d.dot(g);
+      const Eigen::Vector3d w = 2.0 * c * (b * ni + a * g);
+      w_[3 * e] = w.x();
+      w_[3 * e + 1] = w.y();
+      w_[3 * e + 2] = w.z();
+      own += w;
+      mg += b * d;
+    }
+    gq_own_.row(i) = own.transpose();
+    gn_.row(i) = (2.0 * c * mg).transpose();
+  }
+  double f = 0;
+  for (double v : f_) f += v;
+  const double reg_scale = paper ? params_.xi * d2 : params_.xi;  // xi eps^2 with eps = delta x
+  for (Eigen::Index i = 0; i < n; ++i) f += reg_scale * x(3 * i) * x(3 * i);
+  if (!grad) return f;
+
+  grad->resize(3 * n);
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const auto s = static_cast<std::size_t>(j);
+    Eigen::Vector3d gq = gq_own_.row(j).transpose();
+    for (std::size_t t = rev_offset_[s]; t < rev_offset_[s + 1]; ++t) {
+      const std::size_t e = rev_entry_[t];
+      gq -= Eigen::Vector3d(w_[3 * e], w_[3 * e + 1], w_[3 * e + 2]);
+    }
+    const Eigen::Vector3d nj = n_.row(j).transpose();
+    const double eps = delta_ * x(3 * j);
+    const Eigen::Vector3d gn = gn_.row(j).transpose() + eps * gq;
+    const double u = x(3 * j + 1), v = x(3 * j + 2);
+    const double su = std::sin(u), cu = std::cos(u), sv = std::sin(v), cv = std::cos(v);
+    const Eigen::Vector3d dndu(cu * cv, cu * sv, -su), dndv(-su * sv, su * cv, 0.0);
+    (*grad)(3 * j) = delta_ * gq.dot(nj) + 2.0 * reg_scale * x(3 * j);
+    (*grad)(3 * j + 1) = gn.dot(dndu);
+    (*grad)(3 * j + 2) = gn.dot(dndv);
+  }
+  return f;
+}
+
+namespace {
+
+// Wraps the objective for LBFGSpp: scales it by 1/f0 (same minimizer, O(1) values for the
+// solver's tolerances) and remembers the best point evaluated, so a line-search failure still
+// returns the best iterate.
+struct ScaledObjective {
+  DenoiseObjective& obj;
+  double scale;
+  Eigen::VectorXd best_x;
+  double best_f = std::numeric_limits<double>::infinity();
+  double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& g) {
+    const double f = obj(x, &g) * scale;
+    g *= scale;
+    if (std::isfinite(f) && f < best_f && g.allFinite()) {
+      best_f = f;
+      best_x = x;
+    }
+    return f;
+  }
+};
+
+}  // namespace
+
+DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, const DenoiseParams& params,
+                      const Points& input_normals) {
+  params.validate();
+  if (nb.size() != static_cast<std::size_t>(P.rows()))
+    throw InvalidInputError("denoise: the neighbourhoods do not match the points");
+  DenoiseResult res;
+  Points N = pca_normals(P, nb);
+  if (params.orientation == NormalOrientation::InputNormals) {
+    if (input_normals.rows() != P.rows())
+      throw InvalidInputError("denoise.orientation = input_normals needs one input normal per point");
+    orient_normals_like(input_normals, N);
+    res.components = 0;
+  } else {
+    res.components = orient_normals_mst(P, nb, N);
+  }
+
+  DenoiseObjective obj(P, nb, delta, params);
+  Eigen::VectorXd x = obj.initial_x(N);
+  Eigen::VectorXd g;
+  const double f0 = obj(x, &g);
+  res.objective_initial = f0;
+  res.objective_final = f0;
+  if (params.max_iterations > 0 && f0 > 0 && std::isfinite(f0)) {
+    LBFGSpp::LBFGSParam<double> lp;
+    lp.m = params.memory;
+    lp.epsilon = 1e-10;
+    lp.epsilon_rel = 0;
+    lp.past = 3;
+    lp.delta = params.relative_tolerance;
+    lp.max_iterations = params.max_iterations;
+    lp.max_linesearch = 30;
+    LBFGSpp::LBFGSSolver<double> solver(lp);
+    ScaledObjective so{obj, 1.0 / f0, x, 1.0};
+    double fx = 0;
+    try {
+      res.iterations = solver.minimize(so, x, fx);
+    } catch (const std::exception& e) {
+      log_debug("denoise: L-BFGS stopped early: ", e.what());
+    }
+    x = so.best_x;
+    res.objective_final = so.best_f * f0;
+  }
+  obj.decode(x, res.P, res.N);
+  // eq:denoise_init is even in n_i, so a line-search step in (u, v) may land on -n_i: keep the
+  // orientation of the initial (consistently oriented) normals.
+  orient_normals_like(N, res.N);
+  if (params.sharp_normals) {
+    Points S = sharp_pca_normals(res.P, nb);
+    orient_normals_like(res.N, S);
+    res.N = std::move(S);
+  }
+  res.eps.resize(static_cast<std::size_t>(P.rows()));
+  for (Eigen::Index i = 0; i < P.rows(); ++i) res.eps[static_cast<std::size_t>(i)] = delta * x(3 * i);
+  return res;
+}
+
+}  // namespace rfeps::pipeline

@@ -1,0 +1,97 @@
+#pragma once
+/// \file denoise.h
+/// Step 1 (paper Sec. 3.1, eq. `eq:denoise_init`): normal initialization and joint denoising.
+///
+///   min_{eps_i, n_i}  sum_i || M_i n_i ||^2 + xi sum_i eps_i^2,
+///   M_i = sum_{p_j in Neigh(p_i)} (p'_i - p'_j)(p'_i - p'_j)^T,   p'_i = p_i + eps_i n_i,
+///   n_i = (sin u_i cos v_i, sin u_i sin v_i, cos u_i),
+///
+/// started from eps = 0 and consistently oriented PCA normals, solved by L-BFGS (LBFGSpp) over
+/// (eps_i / delta, u_i, v_i) with the analytic gradient. The objective is scaled by a positive
+/// constant for the solver only (its minimizer is unchanged).
+
+#include "core/knn.h"
+#include "core/types.h"
+#include "pipeline/pca_normals.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace rfeps::pipeline {
+
+/// How the two terms of eq:denoise_init are weighed against each other.
+enum class DenoiseScaling {
+  /// The paper's form, as written, in the paper's frame (input normalized to [-0.5,0.5]^3):
+  /// ||M_i n_i||^2 has units length^4 and xi eps_i^2 length^2, so their balance depends on delta.
+  Paper,
+  /// Dimensionless form (our deviation, selectable): M_i / (|Neigh(p_i)| delta^2) and
+  /// eps_i / delta, i.e. sum_i ||M_i n_i||^2 / (|N_i| delta^2)^2 + xi sum_i (eps_i/delta)^2,
+  /// independent of the sampling density and of the length unit.
+  Normalized,
+};
+
+struct DenoiseParams {
+  /// xi of eq:denoise_init: balance between planarity and fidelity (paper default 0.1).
+  double xi = 0.1;
+  /// Which form of eq:denoise_init is minimized (see DenoiseScaling). Default: the paper's.
+  DenoiseScaling scaling = DenoiseScaling::Paper;
+  /// Orientation of the initial PCA normals (the paper uses PCL's consistent orientation).
+  NormalOrientation orientation = NormalOrientation::Mst;
+  /// After the optimization, replace the normals by sharp (best-neighbourhood) PCA normals of the
+  /// denoised points, oriented like the optimized ones (our deviation; false = the paper). The
+  /// minimizer of ||M_i n_i||^2 blends the two face normals within r of an edge, which hides the
+  /// edge from step 2 (Angle(n1,n2) stays below pi/6 at the edge) and tilts the tangent planes
+  /// step 5 intersects. See sharp_pca_normals().
+  bool sharp_normals = true;
+  /// L-BFGS iteration cap (0 = no optimization: PCA normals only).
+  int max_iterations = 40;
+  /// L-BFGS stops when the objective decreased by less than this fraction over 3 iterations.
+  double relative_tolerance = 1e-5;
+  /// L-BFGS memory (number of correction pairs).
+  int memory = 6;
+  /// Throws InvalidInputError on xi < 0, negative iteration counts, memory < 1 or tolerance < 0.
+  void validate() const;
+};
+
+struct DenoiseResult {
+  Points P;                  ///< #P by 3 denoised positions p'_i = p_i + eps_i n_i
+  Points N;                  ///< #P by 3 unit normals n_i
+  std::vector<double> eps;   ///< offsets eps_i along n_i (input length unit)
+  int components = 0;        ///< connected components of the neighbourhood graph (orientation)
+  int iterations = 0;        ///< L-BFGS iterations
+  double objective_initial = 0;  ///< value of the chosen form of eq:denoise_init at eps=0, PCA normals
+  double objective_final = 0;    ///< its value at the result
+};
+
+/// The objective of eq:denoise_init as a function of x = (eps_0/delta, u_0, v_0, eps_1/delta, ...)
+/// (3 #P entries), with its analytic gradient. Exposed for gradient checks and generic solvers.
+/// `P`: #P by 3 positions; `nb`: neighbourhoods of P (kept fixed during the optimization).
+class DenoiseObjective {
+ public:
+  DenoiseObjective(const Points& P, const Neighbourhoods& nb, double delta, const DenoiseParams& params);
+  /// f(x); when `grad` is non-null it receives df/dx (resized to 3 #P).
+  double operator()(const Eigen::VectorXd& x, Eigen::VectorXd* grad);
+  /// x for eps = 0 and the given unit normals (#P by 3).
+  Eigen::VectorXd initial_x(const Points& N) const;
+  /// Positions and normals encoded by x.
+  void decode(const Eigen::VectorXd& x, Points& P_out, Points& N_out) const;
+
+ private:
+  const Points& P_;
+  const Neighbourhoods& nb_;
+  std::vector<std::size_t> rev_offset_, rev_entry_;
+  double delta_;
+  DenoiseParams params_;
+  Points n_, q_, gq_own_, gn_;
+  std::vector<double> w_;  // 3 per neighbourhood entry
+  std::vector<double> f_;
+};
+
+/// Runs step 1 on `P` (#P by 3). `input_normals` (#P by 3 or empty) is used only when
+/// params.orientation == InputNormals. Throws InvalidInputError on invalid parameters, a size
+/// mismatch, or InputNormals without input normals.
+DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, const DenoiseParams& params,
+                      const Points& input_normals = Points());
+
+}  // namespace rfeps::pipeline

@@ -1,0 +1,118 @@
+#include "pipeline/edge_points.h"
+
+#include "core/errors.h"
+
+#include <cmath>
+
+namespace rfeps::pipeline {
+
+void EdgePointsParams::validate() const {
+  if (!(mu > 0) || !std::isfinite(mu)) throw InvalidInputError("edge_points.mu must be finite and > 0");
+  if (!(max_shift >= 0) || !std::isfinite(max_shift)) throw InvalidInputError("edge_points.max_shift must be >= 0");
+  if (min_other_side < 0) throw InvalidInputError("edge_points.min_other_side must be >= 0");
+  if (!(other_side_angle_deg > 0 && other_side_angle_deg < 180))
+    throw InvalidInputError("edge_points.other_side_angle_deg must be in (0,180)");
+}
+
+namespace {
+
+// Solves A y = b for symmetric A (given by its 6 distinct entries) with the adjugate.
+Eigen::Vector3d solve_sym3(double a00, double a01, double a02, double a11, double a12, double a22,
+                           const Eigen::Vector3d& b) {
+  const double c00 = a11 * a22 - a12 * a12;
+  const double c01 = a02 * a12 - a01 * a22;
+  const double c02 = a01 * a12 - a02 * a11;
+  const double c11 = a00 * a22 - a02 * a02;
+  const double c12 = a01 * a02 - a00 * a12;
+  const double c22 = a00 * a11 - a01 * a01;
+  const double det = a00 * c00 + a01 * c01 + a02 * c02;
+  if (!(std::abs(det) > 0)) return Eigen::Vector3d::Zero();
+  const double inv = 1.0 / det;
+  return Eigen::Vector3d(c00 * b.x() + c01 * b.y() + c02 * b.z(), c01 * b.x() + c11 * b.y() + c12 * b.z(),
+                         c02 * b.x() + c12 * b.y() + c22 * b.z()) *
+         inv;
+}
+
+// Accumulates and solves equa:6 around p (relative coordinates for accuracy).
+template <class Fn>
+Eigen::Vector3d solve_around(const Eigen::Vector3d& p, std::size_t k, Fn&& get, double mu) {
+  double a00 = mu, a01 = 0, a02 = 0, a11 = mu, a12 = 0, a22 = mu;
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (std::size_t t = 0; t < k; ++t) {
+    Eigen::Vector3d pj, nj;
+    get(t, pj, nj);
+    a00 += nj.x() * nj.x();
+    a01 += nj.x() * nj.y();
+    a02 += nj.x() * nj.z();
+    a11 += nj.y() * nj.y();
+    a12 += nj.y() * nj.z();
+    a22 += nj.z() * nj.z();
+    b += nj * nj.dot(pj - p);
+  }
+  return p + solve_sym3(a00, a01, a02, a11, a12, a22, b);
+}
+
+}  // namespace
+
+Eigen::Vector3d solve_edge_point(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& Pj,
+                                 const std::vector<Eigen::Vector3d>& Nj, double mu) {
+  if (Pj.size() != Nj.size()) throw InvalidInputError("solve_edge_point: positions and normals differ in size");
+  if (!(mu > 0)) throw InvalidInputError("solve_edge_point: mu must be > 0");
+  return solve_around(p, Pj.size(), [&](std::size_t t, Eigen::Vector3d& pj, Eigen::Vector3d& nj) {
+    pj = Pj[t];
+    nj = Nj[t];
+  }, mu);
+}
+
+EdgePointsResult generate_edge_points(const Points& P, const Points& N, const Neighbourhoods& nb,
+                                      const std::vector<std::uint8_t>& in_zone, double delta,
+                                      const EdgePointsParams& params) {
+  params.validate();
+  const Eigen::Index n = P.rows();
+  if (N.rows() != n || nb.size() != static_cast<std::size_t>(n) || in_zone.size() != static_cast<std::size_t>(n))
+    throw InvalidInputError("generate_edge_points: positions, normals, labels and neighbourhoods differ in size");
+  std::vector<int> src;
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (in_zone[static_cast<std::size_t>(i)]) src.push_back(static_cast<int>(i));
+  const Eigen::Index m = static_cast<Eigen::Index>(src.size());
+  Points Z(m, 3);
+  std::vector<char> keep(src.size(), 1);
+  const double max_shift = params.max_shift * delta;
+  const double cos_other = std::cos(params.other_side_angle_deg * 3.14159265358979323846 / 180.0);
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index t = 0; t < m; ++t) {
+    const auto i = static_cast<std::size_t>(src[static_cast<std::size_t>(t)]);
+    const Eigen::Vector3d p = P.row(static_cast<Eigen::Index>(i)).transpose();
+    const int* first = nb.begin(i);
+    const Eigen::Vector3d z = solve_around(p, nb.count(i), [&](std::size_t q, Eigen::Vector3d& pj, Eigen::Vector3d& nj) {
+      pj = P.row(first[q]).transpose();
+      nj = N.row(first[q]).transpose();
+    }, params.mu);
+    Z.row(t) = z.transpose();
+    if (max_shift > 0 && (z - p).norm() > max_shift) keep[static_cast<std::size_t>(t)] = 0;
+    if (params.min_other_side > 0) {
+      int other = 0;
+      for (const int* j = nb.begin(i); j != nb.end(i); ++j)
+        other += N.row(*j).dot(N.row(static_cast<Eigen::Index>(i))) < cos_other;
+      if (other < params.min_other_side) keep[static_cast<std::size_t>(t)] = 0;
+    }
+  }
+  EdgePointsResult res;
+  std::size_t kept = 0;
+  for (char c : keep) kept += static_cast<std::size_t>(c);
+  res.P.resize(static_cast<Eigen::Index>(kept), 3);
+  res.N.resize(static_cast<Eigen::Index>(kept), 3);
+  res.source.reserve(kept);
+  Eigen::Index o = 0;
+  for (std::size_t t = 0; t < src.size(); ++t) {
+    if (!keep[t]) continue;
+    res.P.row(o) = Z.row(static_cast<Eigen::Index>(t));
+    res.N.row(o) = N.row(src[t]);
+    res.source.push_back(src[t]);
+    ++o;
+  }
+  res.dropped = src.size() - kept;
+  return res;
+}
+
+}  // namespace rfeps::pipeline

@@ -1,0 +1,57 @@
+#pragma once
+/// \file edge_points.h
+/// Step 5 (paper Sec. 3.3, eq. `equa:6`): for each edge-zone point p_i,
+///
+///   z_i = argmin_z sum_{p_j in Neigh(p_i)} ((z - p_j) . n_j)^2 + mu ||z - p_i||^2,
+///
+/// i.e. (sum_j n_j n_j^T + mu I) (z - p_i) = sum_j n_j n_j^T (p_j - p_i), a symmetric positive
+/// definite 3x3 system (mu > 0) solved in closed form (adjugate / determinant). The z_i are *added*
+/// to the set, labelled PointLabel::EdgePoint. Both terms have units length^2, so mu is
+/// dimensionless; it is compared with the sum over ~k neighbours (k ~ 15 at r = 2 delta), so
+/// mu = 0.01 mainly fixes the position along the feature line.
+
+#include "core/knn.h"
+#include "core/types.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <vector>
+
+namespace rfeps::pipeline {
+
+struct EdgePointsParams {
+  double mu = 0.01;  ///< mu of equa:6 (paper 0.01; ablation 1, 0.01, 0.001)
+  /// Generated points farther than this from their source p_i (units of delta) are dropped.
+  /// 0 disables the test (paper: no such test).
+  double max_shift = 0.0;
+  /// A point generates an edge point only when at least this many of its neighbours have normals
+  /// more than `other_side_angle_deg` away from its own (our deviation; 0 = the paper): with no
+  /// neighbour on another face the planes of equa:6 coincide and z_i stays where p_i is, which
+  /// need not be near an edge (step 2 also admits points up to ~r from an edge).
+  int min_other_side = 1;
+  double other_side_angle_deg = 30.0;  ///< angle defining "another face" for min_other_side
+  /// Throws InvalidInputError on mu <= 0, max_shift < 0, min_other_side < 0 or an angle outside (0,180).
+  void validate() const;
+};
+
+struct EdgePointsResult {
+  Points P;                 ///< #E by 3 generated edge points
+  Points N;                 ///< #E by 3 normals (those of their source points)
+  std::vector<int> source;  ///< index of the source edge-zone point of each
+  std::size_t dropped = 0;  ///< removed by max_shift or min_other_side
+};
+
+/// Closed-form solution of equa:6 for one point: `p` the source, `Pj`/`Nj` neighbour positions and
+/// unit normals (k each). Exposed for tests.
+Eigen::Vector3d solve_edge_point(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& Pj,
+                                 const std::vector<Eigen::Vector3d>& Nj, double mu);
+
+/// Step 5 on every point with in_zone[i] != 0. `P`, `N`: #P by 3; `nb`: neighbourhoods;
+/// `delta` only for max_shift. Output in increasing source index (independent of threads).
+/// Throws InvalidInputError on invalid parameters or mismatched sizes.
+EdgePointsResult generate_edge_points(const Points& P, const Points& N, const Neighbourhoods& nb,
+                                      const std::vector<std::uint8_t>& in_zone, double delta,
+                                      const EdgePointsParams& params);
+
+}  // namespace rfeps::pipeline

@@ -1,0 +1,92 @@
+#include "pipeline/neighbourhood.h"
+
+#include "core/errors.h"
+#include "core/spacing.h"
+
+#include <cmath>
+#include <string>
+
+namespace rfeps::pipeline {
+
+void NeighbourhoodParams::validate() const {
+  if (!(radius > 0) || !std::isfinite(radius))
+    throw InvalidInputError("neighbourhood.radius must be > 0 (units of delta), got " + std::to_string(radius));
+  if (spacing_k < 1) throw InvalidInputError("neighbourhood.spacing_k must be >= 1");
+  if (min_points < 0) throw InvalidInputError("neighbourhood.min_points must be >= 0");
+}
+
+NeighbourhoodResult build_neighbourhoods(const Points& P, const NeighbourhoodParams& params) {
+  params.validate();
+  const KdTree tree(P);
+  NeighbourhoodResult res;
+  res.delta = average_spacing(tree, params.spacing_k);
+  res.r = params.radius * res.delta;
+  res.nb = tree.radius_all(res.r, /*include_self=*/true);
+  if (params.min_points <= 0) return res;
+
+  const std::size_t n = res.nb.size();
+  std::vector<char> sparse(n, 0);
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (res.nb.count(i) < static_cast<std::size_t>(params.min_points)) {
+      sparse[i] = 1;
+      ++count;
+    }
+  res.fallback_count = count;
+  if (count == 0) return res;
+
+  // Rebuild the CSR arrays with kNN rows for the sparse points (serial, deterministic).
+  Neighbourhoods out;
+  out.offset.assign(n + 1, 0);
+  std::vector<int> idx;
+  std::vector<double> d2;
+  std::vector<std::vector<int>> knn_idx(n);
+  std::vector<std::vector<double>> knn_d2(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!sparse[i]) continue;
+    tree.knn(P.row(static_cast<Eigen::Index>(i)).transpose(), params.min_points, idx, d2);
+    // Self first (duplicates may tie at distance 0).
+    for (std::size_t k = 1; k < idx.size(); ++k)
+      if (idx[k] == static_cast<int>(i)) {
+        std::swap(idx[0], idx[k]);
+        std::swap(d2[0], d2[k]);
+      }
+    knn_idx[i] = idx;
+    knn_d2[i] = d2;
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    out.offset[i + 1] = out.offset[i] + (sparse[i] ? knn_idx[i].size() : res.nb.count(i));
+  out.index.resize(out.offset.back());
+  out.dist2.resize(out.offset.back());
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t o = out.offset[i];
+    if (sparse[i]) {
+      for (std::size_t k = 0; k < knn_idx[i].size(); ++k, ++o) {
+        out.index[o] = knn_idx[i][k];
+        out.dist2[o] = knn_d2[i][k];
+      }
+    } else {
+      for (std::size_t e = res.nb.offset[i]; e < res.nb.offset[i + 1]; ++e, ++o) {
+        out.index[o] = res.nb.index[e];
+        out.dist2[o] = res.nb.dist2[e];
+      }
+    }
+  }
+  res.nb = std::move(out);
+  return res;
+}
+
+ReverseEntries transpose_neighbourhoods(const Neighbourhoods& nb) {
+  const std::size_t n = nb.size();
+  ReverseEntries rev;
+  rev.offset.assign(n + 1, 0);
+  for (int j : nb.index) ++rev.offset[static_cast<std::size_t>(j) + 1];
+  for (std::size_t j = 0; j < n; ++j) rev.offset[j + 1] += rev.offset[j];
+  rev.entry.resize(nb.index.size());
+  std::vector<std::size_t> fill(rev.offset.begin(), rev.offset.end() - 1);
+  // Entries visited in increasing e: each list ends up sorted by e.
+  for (std::size_t e = 0; e < nb.index.size(); ++e) rev.entry[fill[static_cast<std::size_t>(nb.index[e])]++] = e;
+  return rev;
+}
+
+}  // namespace rfeps::pipeline

@@ -1,0 +1,187 @@
+#include "pipeline/normal_regularization.h"
+
+#include "core/errors.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <array>
+#include <cmath>
+
+namespace rfeps::pipeline {
+
+void NormalRegularizationParams::validate() const {
+  if (!(epsilon > 0) || !std::isfinite(epsilon))
+    throw InvalidInputError("normal_regularization.epsilon must be > 0");
+  if (max_iterations < 1) throw InvalidInputError("normal_regularization.max_iterations must be >= 1");
+  if (refit_iterations < 0) throw InvalidInputError("normal_regularization.refit_iterations must be >= 0");
+  if (!(refit_angle_deg > 0 && refit_angle_deg <= 180))
+    throw InvalidInputError("normal_regularization.refit_angle_deg must be in (0,180]");
+}
+
+bool most_significant_of_three(const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& weights,
+                               int max_iterations, Eigen::Vector3d& out) {
+  const std::size_t k = normals.size();
+  std::size_t first = k;
+  for (std::size_t j = 0; j < k; ++j)
+    if (weights[j] > 0) {
+      first = j;
+      break;
+    }
+  if (first == k) return false;
+  // Farthest-point seeding among the eligible normals: the first eligible one, the one farthest
+  // from it, then the one farthest from both.
+  std::array<Eigen::Vector3d, 3> c;
+  c[0] = normals[first];
+  std::size_t s1 = first;
+  for (std::size_t j = 0; j < k; ++j)
+    if (weights[j] > 0 && normals[j].dot(c[0]) < normals[s1].dot(c[0])) s1 = j;
+  c[1] = normals[s1];
+  std::size_t s2 = first;
+  double best = 2;
+  for (std::size_t j = 0; j < k; ++j) {
+    if (!(weights[j] > 0)) continue;
+    const double near = std::max(normals[j].dot(c[0]), normals[j].dot(c[1]));
+    if (near < best) {
+      best = near;
+      s2 = j;
+    }
+  }
+  c[2] = normals[s2];
+  std::vector<int> assign(k, -1);
+  std::array<double, 3> count{};
+  for (int it = 0; it < max_iterations; ++it) {
+    bool changed = false;
+    std::array<Eigen::Vector3d, 3> m;
+    m.fill(Eigen::Vector3d::Zero());
+    count.fill(0);
+    for (std::size_t j = 0; j < k; ++j) {
+      if (!(weights[j] > 0)) continue;
+      int a = 0;
+      for (int d = 1; d < 3; ++d)
+        if (normals[j].dot(c[static_cast<std::size_t>(d)]) > normals[j].dot(c[static_cast<std::size_t>(a)])) a = d;
+      if (a != assign[j]) changed = true;
+      assign[j] = a;
+      m[static_cast<std::size_t>(a)] += weights[j] * normals[j];
+      count[static_cast<std::size_t>(a)] += 1;
+    }
+    for (std::size_t d = 0; d < 3; ++d) {
+      const double l = m[d].norm();
+      if (l > 1e-300) c[d] = m[d] / l;
+    }
+    if (!changed) break;
+  }
+  std::size_t top = 0;
+  for (std::size_t d = 1; d < 3; ++d)
+    if (count[d] > count[top]) top = d;
+  out = c[top];
+  return true;
+}
+
+namespace {
+
+// The re-fit sweeps of NormalRegularizationParams::refit_near_zone; returns the count re-fitted.
+std::size_t refit_near_zone(const Points& P, const Neighbourhoods& nb, const std::vector<std::uint8_t>& in_zone,
+                            const NormalRegularizationParams& params, Points& N) {
+  const Eigen::Index n = P.rows();
+  std::vector<int> targets;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto s = static_cast<std::size_t>(i);
+    if (in_zone[s]) continue;
+    for (const int* j = nb.begin(s); j != nb.end(s); ++j)
+      if (in_zone[static_cast<std::size_t>(*j)]) {
+        targets.push_back(static_cast<int>(i));
+        break;
+      }
+  }
+  const double cos_max = std::cos(params.refit_angle_deg * 3.14159265358979323846 / 180.0);
+  const auto m = static_cast<std::ptrdiff_t>(targets.size());
+  Points next = N;
+  for (int sweep = 0; sweep < params.refit_iterations; ++sweep) {
+#pragma omp parallel for schedule(dynamic, 64)
+    for (std::ptrdiff_t t = 0; t < m; ++t) {
+      const Eigen::Index i = targets[static_cast<std::size_t>(t)];
+      const auto s = static_cast<std::size_t>(i);
+      const Eigen::Vector3d ni = N.row(i).transpose();
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      int k = 0;
+      for (const int* j = nb.begin(s); j != nb.end(s); ++j)
+        if (!in_zone[static_cast<std::size_t>(*j)] && N.row(*j).dot(ni.transpose()) >= cos_max) {
+          c += P.row(*j).transpose();
+          ++k;
+        }
+      if (k < 3) continue;
+      c /= k;
+      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+      for (const int* j = nb.begin(s); j != nb.end(s); ++j)
+        if (!in_zone[static_cast<std::size_t>(*j)] && N.row(*j).dot(ni.transpose()) >= cos_max) {
+          const Eigen::Vector3d d = P.row(*j).transpose() - c;
+          C.noalias() += d * d.transpose();
+        }
+      const double tr = C.trace();
+      if (!(tr > 0)) continue;
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C / tr);
+      Eigen::Vector3d v = es.eigenvectors().col(0).normalized();
+      // A support that is itself nearly collinear gives no reliable normal.
+      if (es.eigenvalues()(1) < 1e-3) continue;
+      if (v.dot(ni) < 0) v = -v;
+      next.row(i) = v.transpose();
+    }
+    N = next;
+  }
+  return targets.size();
+}
+
+}  // namespace
+
+NormalRegularizationResult regularize_normals(const Points& P, const Points& N, const Neighbourhoods& nb,
+                                              const std::vector<std::uint8_t>& in_zone,
+                                              const NormalRegularizationParams& params) {
+  params.validate();
+  const Eigen::Index n = P.rows();
+  if (N.rows() != n || nb.size() != static_cast<std::size_t>(n) || in_zone.size() != static_cast<std::size_t>(n))
+    throw InvalidInputError("regularize_normals: positions, normals, labels and neighbourhoods differ in size");
+  NormalRegularizationResult res;
+  Points Nin = N;
+  if (params.refit_near_zone && params.refit_iterations > 0)
+    res.refit = refit_near_zone(P, nb, in_zone, params, Nin);
+  res.N = Nin;
+  std::vector<char> changed(static_cast<std::size_t>(n), 0), unsupported(static_cast<std::size_t>(n), 0);
+  const bool transport = params.method == RegularizationMethod::Transport;
+#pragma omp parallel
+  {
+    std::vector<Eigen::Vector3d> normals;
+    std::vector<double> weights;
+#pragma omp for schedule(dynamic, 64)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto s = static_cast<std::size_t>(i);
+      if (!in_zone[s]) continue;
+      normals.clear();
+      weights.clear();
+      for (std::size_t e = nb.offset[s]; e < nb.offset[s + 1]; ++e) {
+        const int j = nb.index[e];
+        normals.push_back(Nin.row(j).transpose());
+        if (!transport) {
+          weights.push_back(1.0);
+        } else if (in_zone[static_cast<std::size_t>(j)]) {
+          weights.push_back(0.0);  // lambda_j = 0 for p_j in F
+        } else {
+          weights.push_back(1.0 / ((P.row(i) - P.row(j)).squaredNorm() + params.epsilon));
+        }
+      }
+      Eigen::Vector3d best;
+      if (most_significant_of_three(normals, weights, params.max_iterations, best)) {
+        res.N.row(i) = best.transpose();
+        changed[s] = 1;
+      } else {
+        unsupported[s] = 1;
+      }
+    }
+  }
+  for (std::size_t s = 0; s < changed.size(); ++s) {
+    res.changed += static_cast<std::size_t>(changed[s]);
+    res.no_support += static_cast<std::size_t>(unsupported[s]);
+  }
+  return res;
+}
+
+}  // namespace rfeps::pipeline

@@ -1,0 +1,65 @@
+#pragma once
+/// \file normal_regularization.h
+/// Step 3 (paper Sec. 3.3, eq. `eq:three`): for every edge-zone point p_i, three unit targets
+/// n1, n2, n3 and per-neighbour weights lambda_j^(1,2,3) in [0,1] summing to 1 minimize
+///
+///   sum_j (lambda_j^1 rho_1 + lambda_j^2 rho_2 + lambda_j^3 rho_3) / (||p_i - p_j||^2 + epsilon),
+///
+/// with lambda_j = 0 for edge-zone neighbours; the target with the largest sum_j lambda_j^d
+/// replaces n_i. Exact alternating solver: for fixed targets each lambda_j is one-hot on the
+/// nearest target (a linear function on the simplex is minimized at a vertex); for fixed lambda the
+/// targets are normalized weighted means. This is weighted spherical 3-means, whose objective
+/// never increases. The `KMeans` variant (paper Sec. sec:kmeans_init, k = 3) clusters all
+/// neighbour normals, unweighted, edge-zone neighbours included.
+
+#include "core/knn.h"
+#include "core/types.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace rfeps::pipeline {
+
+enum class RegularizationMethod {
+  Transport,  ///< eq:three (paper)
+  KMeans,     ///< plain 3-means of all neighbour normals
+};
+
+struct NormalRegularizationParams {
+  RegularizationMethod method = RegularizationMethod::Transport;  ///< formulation (paper: Transport)
+  /// epsilon of eq:three (same as eq:edge_zone; squared length in the [-0.5,0.5]^3 frame).
+  double epsilon = 1e-4;
+  int max_iterations = 50;  ///< cap on alternations
+  /// Before eq:three, re-fit the normals of the off-edge points that have an edge-zone neighbour
+  /// (an experimental deviation, off by default: measured worse than the sharp normals of step 1 alone): their step-1 (PCA) normals are blended across the edge
+  /// because their r-ball straddles it, and step 5 intersects their tangent planes. The re-fit is
+  /// the PCA normal of the off-edge neighbours whose normals lie within `refit_angle_deg`,
+  /// repeated `refit_iterations` times (Jacobi sweeps, thread-count independent).
+  bool refit_near_zone = false;
+  int refit_iterations = 2;       ///< sweeps of the re-fit (>= 1 when refit_near_zone)
+  double refit_angle_deg = 30.0;  ///< support of the re-fit: neighbours with normals within this angle
+  /// Throws InvalidInputError on epsilon <= 0, max_iterations < 1, refit_iterations < 0 or a
+  /// refit angle outside (0,180].
+  void validate() const;
+};
+
+struct NormalRegularizationResult {
+  Points N;                    ///< #P by 3 normals: regularized for edge-zone points, unchanged otherwise
+  std::size_t changed = 0;     ///< edge-zone points whose normal was replaced
+  std::size_t no_support = 0;  ///< edge-zone points with no eligible neighbour (normal kept)
+  std::size_t refit = 0;       ///< off-edge points whose normal was re-fitted
+};
+
+/// Weighted spherical 3-means of unit `normals` with positive `weights` (entries with weight 0
+/// are ignored). Returns the most significant unit target (largest count), or false when no entry
+/// has a positive weight.
+bool most_significant_of_three(const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& weights,
+                               int max_iterations, Eigen::Vector3d& out);
+
+/// Step 3. `P`, `N`: #P by 3 positions and unit normals; `in_zone`: step-2 labels (#P);
+/// `nb`: neighbourhoods. Throws InvalidInputError on invalid parameters or mismatched sizes.
+NormalRegularizationResult regularize_normals(const Points& P, const Points& N, const Neighbourhoods& nb,
+                                              const std::vector<std::uint8_t>& in_zone,
+                                              const NormalRegularizationParams& params);
+
+}  // namespace rfeps::pipeline

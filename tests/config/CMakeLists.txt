@@ -1,0 +1,3 @@
+rfeps_add_test(test_config
+  SOURCES test_consolidation_json.cpp
+  LIBS rfeps::config)

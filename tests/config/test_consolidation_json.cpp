@@ -1,0 +1,57 @@
+#include "config/consolidation_json.h"
+#include "core/errors.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace rfeps::config {
+namespace {
+
+using nlohmann::json;
+
+std::string error_of(const json& j) {
+  try {
+    consolidation_from_json(j);
+  } catch (const InvalidInputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ConsolidationJson, DefaultsRoundTripAndOverrides) {
+  const pipeline::ConsolidationParams d = consolidation_from_json(json::object());
+  EXPECT_EQ(d.denoise.xi, 0.1);
+  EXPECT_EQ(d.edge_points.mu, 0.01);
+  const json full = consolidation_to_json(d);
+  EXPECT_EQ(consolidation_to_json(consolidation_from_json(full)), full);
+  const auto p = consolidation_from_json(json::parse(
+      R"({"denoise": {"xi": 0.01, "scaling": "normalized"}, "edge_zone": {"method": "kmeans"},
+          "refine_points": {"scope": "all"}, "perturbation": {"stage": "before_edge_points", "tau": 0.1, "seed": 9},
+          "neighbourhood": {"radius": 3}})"));
+  EXPECT_EQ(p.denoise.xi, 0.01);
+  EXPECT_EQ(p.denoise.scaling, pipeline::DenoiseScaling::Normalized);
+  EXPECT_EQ(p.edge_zone.method, pipeline::EdgeZoneMethod::KMeans);
+  EXPECT_EQ(p.refine_points.scope, pipeline::RefineScope::All);
+  EXPECT_EQ(p.perturbation.stage, pipeline::PerturbationStage::BeforeEdgePoints);
+  EXPECT_EQ(p.perturbation.seed, 9u);
+  EXPECT_EQ(p.neighbourhood.radius, 3.0);
+  EXPECT_EQ(consolidation_to_json(p)["denoise"]["scaling"], "normalized");
+}
+
+TEST(ConsolidationJson, ErrorsNameTheKeyPath) {
+  EXPECT_EQ(error_of(json::parse(R"({"denoise": {"xi": "big"}})")), "consolidation.denoise.xi: expected a number");
+  EXPECT_EQ(error_of(json::parse(R"({"denoise": {"zeta": 1}})")), "consolidation.denoise.zeta: unknown key");
+  EXPECT_EQ(error_of(json::parse(R"({"bogus": 1})")), "consolidation.bogus: unknown key");
+  EXPECT_EQ(error_of(json::parse(R"({"edge_zone": 3})")), "consolidation.edge_zone: expected an object");
+  EXPECT_NE(error_of(json::parse(R"({"edge_zone": {"method": "fuzzy"}})")).find("consolidation.edge_zone.method"),
+            std::string::npos);
+  EXPECT_EQ(error_of(json::parse(R"({"refine_points": {"max_iterations": 2.5}})")),
+            "consolidation.refine_points.max_iterations: expected an integer");
+  EXPECT_EQ(error_of(json::parse(R"({"normalize": 1})")), "consolidation.normalize: expected true or false");
+  EXPECT_NE(error_of(json::parse(R"({"edge_points": {"mu": -1}})")).find("consolidation.edge_points"),
+            std::string::npos);
+  EXPECT_EQ(error_of(json::parse("[1]")), "consolidation: expected an object");
+}
+
+}  // namespace
+}  // namespace rfeps::config

@@ -1,0 +1,136 @@
+// End-to-end consolidation (steps 1-5) on analytic shapes, 20K samples (default suite).
+#include "core/errors.h"
+#include "tests/pipeline/consolidation_checks.h"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+namespace rfeps::pipeline {
+namespace {
+
+// Floors, measured values in the comments (20K samples, seed 7):
+// - edge points within 0.1 delta of a GT edge: cube 0.979, block 0.973. The issue's 99% is not
+//   reached: the remaining points sit where step 1 rounded the edge (see the report).
+// - GT edge length without a gap > 3 delta between edge points (within 0.5 delta): cube 0.83,
+//   block 0.87 (the issue asks for no gap at all: not met; the gaps are where step 2 misses the
+//   edge line, see the report).
+// - edge-zone precision 1.000 / recall 0.62 against "within r of an edge": the zone is where the
+//   two transport targets are > pi/6 apart, i.e. where more than ~18% of the ball lies on the
+//   other face (about t < r/2 for a 90-degree edge), so about half of the "within r" band; the
+//   floors 0.99 / 0.5 leave room for sampling variation only.
+TEST(Consolidate, CleanCubeEdgePoints) {
+  const test::ConsolidationFigures f = test::run_consolidation("cube", 20000, 0.0);
+  EXPECT_GT(f.result.edge_points, 1000u);
+  EXPECT_GE(f.within_01_delta, 0.95);
+  EXPECT_GE(f.covered, 0.8);
+  EXPECT_GE(f.precision, 0.99);
+  EXPECT_GE(f.recall, 0.5);
+  EXPECT_GE(f.orientation, 0.999);
+}
+
+TEST(Consolidate, CleanBlockEdgePoints) {
+  const test::ConsolidationFigures f = test::run_consolidation("block", 20000, 0.0);
+  EXPECT_GE(f.within_01_delta, 0.95);
+  EXPECT_GE(f.covered, 0.8);
+  EXPECT_GE(f.precision, 0.99);
+}
+
+TEST(Consolidate, NoisyCubeGetsCloserToTheSurfaceAndStaysOriented) {
+  const test::ConsolidationFigures f = test::run_consolidation("cube", 20000, 0.005);
+  EXPECT_LT(f.msd_out, 0.8 * f.msd_in);
+  EXPECT_GE(f.orientation, 0.995);
+  ConsolidationParams p;
+  p.denoise.scaling = DenoiseScaling::Normalized;
+  const test::ConsolidationFigures g = test::run_consolidation("cube", 20000, 0.005, p);
+  EXPECT_LT(g.msd_out, 0.5 * g.msd_in);
+  EXPECT_GE(g.orientation, 0.995);
+}
+
+TEST(Consolidate, LabelsSizesAndInputFrame) {
+  const test::SampledShape s = test::sample(test::cube(), 4000, 0.002, 3);
+  PointCloud in;
+  in.P = s.cloud.P;
+  const ConsolidationResult a = consolidate(in, ConsolidationParams());
+  const Eigen::Index n = in.P.rows();
+  ASSERT_EQ(a.cloud.P.rows(), n + static_cast<Eigen::Index>(a.edge_points));
+  ASSERT_EQ(a.cloud.labels.size(), static_cast<std::size_t>(a.cloud.P.rows()));
+  std::size_t zone = 0;
+  for (Eigen::Index i = 0; i < a.cloud.P.rows(); ++i) {
+    const auto l = a.cloud.labels[static_cast<std::size_t>(i)];
+    if (i < n) {
+      ASSERT_LE(l, 1);
+      zone += l;
+    } else {
+      ASSERT_EQ(l, 2);
+    }
+    ASSERT_NEAR(a.cloud.N.row(i).norm(), 1.0, 1e-9);
+  }
+  EXPECT_EQ(zone, a.edge_zone_points);
+  EXPECT_EQ(a.edge_points + a.edge_points_dropped, a.edge_zone_points);
+  // A similarity of the input maps the output the same way (computation in the paper's frame).
+  PointCloud moved = in;
+  for (Eigen::Index i = 0; i < n; ++i) moved.P.row(i) = 3.0 * in.P.row(i) + Eigen::RowVector3d(10, -2, 5);
+  const ConsolidationResult b = consolidate(moved, ConsolidationParams());
+  ASSERT_EQ(b.cloud.P.rows(), a.cloud.P.rows());
+  EXPECT_NEAR(b.delta, 3.0 * a.delta, 1e-9);
+  for (Eigen::Index i = 0; i < a.cloud.P.rows(); ++i)
+    ASSERT_LT((b.cloud.P.row(i) - (3.0 * a.cloud.P.row(i) + Eigen::RowVector3d(10, -2, 5))).norm(), 1e-7);
+  EXPECT_GE(a.times.t1, 0.0);
+  EXPECT_NEAR(a.times.total(), a.times.t0 + a.times.t1 + a.times.t2 + a.times.t3 + a.times.t4 + a.times.t5, 1e-15);
+}
+
+TEST(Consolidate, IndependentOfTheThreadCount) {
+  const test::SampledShape s = test::sample(test::lblock(), 5000, 0.005, 12);
+  PointCloud in;
+  in.P = s.cloud.P;
+  ConsolidationParams p;
+  p.perturbation.stage = PerturbationStage::BeforeEdgePoints;
+  p.perturbation.tau = 0.05;
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const ConsolidationResult one = consolidate(in, p);
+  omp_set_num_threads(2);
+  const ConsolidationResult two = consolidate(in, p);
+  omp_set_num_threads(before);
+  ASSERT_EQ(one.cloud.P.rows(), two.cloud.P.rows());
+  EXPECT_EQ(one.cloud.labels, two.cloud.labels);
+  EXPECT_EQ((one.cloud.P - two.cloud.P).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((one.cloud.N - two.cloud.N).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(Consolidate, PerturbationFlipsBeforeTheEdgeZone) {
+  const test::SampledShape s = test::sample(test::cube(), 4000, 0.0, 2);
+  PointCloud in;
+  in.P = s.cloud.P;
+  ConsolidationParams p;
+  p.perturbation.stage = PerturbationStage::BeforeEdgeZone;
+  p.perturbation.flip_fraction = 0.1;
+  const ConsolidationResult r = consolidate(in, p);
+  EXPECT_NEAR(static_cast<double>(r.flipped_normals) / 4000.0, 0.1, 0.02);
+}
+
+TEST(Consolidate, CancelAndInvalidInput) {
+  const test::SampledShape s = test::sample(test::cube(), 2000, 0.0, 2);
+  PointCloud in;
+  in.P = s.cloud.P;
+  int calls = 0;
+  EXPECT_THROW(consolidate(in, ConsolidationParams(), [&](double) { return ++calls < 2; }), Cancelled);
+  ConsolidationParams bad;
+  bad.edge_points.mu = 0;
+  EXPECT_THROW(consolidate(in, bad), InvalidInputError);
+  bad = ConsolidationParams();
+  bad.neighbourhood.radius = -1;
+  EXPECT_THROW(consolidate(in, bad), InvalidInputError);
+  bad = ConsolidationParams();
+  bad.perturbation.flip_fraction = 2;
+  EXPECT_THROW(consolidate(in, bad), InvalidInputError);
+  PointCloud tiny;
+  tiny.P = in.P.topRows(5);
+  EXPECT_THROW(consolidate(tiny, ConsolidationParams()), InvalidInputError);
+  PointCloud nan = in;
+  nan.P(3, 1) = std::nan("");
+  EXPECT_THROW(consolidate(nan, ConsolidationParams()), InvalidInputError);
+}
+
+}  // namespace
+}  // namespace rfeps::pipeline

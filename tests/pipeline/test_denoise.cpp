@@ -1,0 +1,163 @@
+// Step 1: PCA normals, orientation, the eq:denoise_init objective and its gradient.
+#include "core/errors.h"
+#include "core/random.h"
+#include "pipeline/denoise.h"
+#include "pipeline/neighbourhood.h"
+#include "pipeline/pca_normals.h"
+#include "tests/pipeline/analytic_shapes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace rfeps::pipeline {
+namespace {
+
+// Central finite differences against the analytic gradient at a random point.
+void check_gradient(DenoiseScaling scaling) {
+  const test::SampledShape s = test::sample(test::cube(), 600, 0.01, 3);
+  NeighbourhoodParams np;
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, np);
+  DenoiseParams dp;
+  dp.scaling = scaling;
+  DenoiseObjective obj(s.cloud.P, nbr.nb, nbr.delta, dp);
+  Points N = pca_normals(s.cloud.P, nbr.nb);
+  Eigen::VectorXd x = obj.initial_x(N);
+  SplitMix64 rng(11);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x(i) += (i % 3 == 0 ? 0.5 : 0.2) * (rng.uniform() - 0.5);
+  Eigen::VectorXd g;
+  const double f = obj(x, &g);
+  ASSERT_GT(f, 0);
+  double worst = 0, gmax = g.cwiseAbs().maxCoeff();
+  for (Eigen::Index i = 0; i < x.size(); i += 7) {
+    const double h = 1e-6;
+    Eigen::VectorXd xp = x, xm = x;
+    xp(i) += h;
+    xm(i) -= h;
+    const double fd = (obj(xp, nullptr) - obj(xm, nullptr)) / (2 * h);
+    worst = std::max(worst, std::abs(fd - g(i)));
+  }
+  // Relative to the largest gradient entry; central differences are accurate to ~h^2.
+  EXPECT_LT(worst, 1e-6 * gmax) << "worst abs error " << worst << ", max |g| " << gmax;
+}
+
+TEST(Denoise, GradientMatchesFiniteDifferencesPaperScaling) { check_gradient(DenoiseScaling::Paper); }
+TEST(Denoise, GradientMatchesFiniteDifferencesNormalizedScaling) { check_gradient(DenoiseScaling::Normalized); }
+
+TEST(Denoise, PcaNormalsOfAPlaneAreExact) {
+  Points P(400, 3);
+  SplitMix64 rng(5);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) P.row(i) << rng.uniform(), rng.uniform(), 0.25;
+  const NeighbourhoodResult nbr = build_neighbourhoods(P, NeighbourhoodParams());
+  Points N = pca_normals(P, nbr.nb);
+  orient_normals_mst(P, nbr.nb, N);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) EXPECT_NEAR(std::abs(N(i, 2)), 1.0, 1e-9);
+}
+
+TEST(Denoise, MstOrientationIsOutwardOnANoisyCube) {
+  const test::SampledShape s = test::sample(test::cube(), 8000, 0.005, 4);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  Points N = pca_normals(s.cloud.P, nbr.nb);
+  EXPECT_EQ(orient_normals_mst(s.cloud.P, nbr.nb, N), 1);
+  std::size_t agree = 0, counted = 0;
+  for (Eigen::Index i = 0; i < N.rows(); ++i) {
+    if (test::distance_to_edges(s.shape, s.cloud.P.row(i).transpose()) < nbr.r) continue;  // GT ambiguous
+    ++counted;
+    agree += N.row(i).dot(s.cloud.N.row(i)) > 0;
+  }
+  EXPECT_GT(static_cast<double>(agree) / static_cast<double>(counted), 0.995);
+}
+
+TEST(Denoise, SharpNormalsAreFaceNormalsNearEdges) {
+  const test::SampledShape s = test::sample(test::cube(), 12000, 0.0, 6);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  const Points N = sharp_pca_normals(s.cloud.P, nbr.nb);
+  const Points B = pca_normals(s.cloud.P, nbr.nb);
+  // In the band delta..r from an edge plain PCA blends the two face normals; the best-ball normal
+  // is (up to rounding) the normal of one of the cube's faces.
+  std::size_t band = 0, sharp_exact = 0, pca_exact = 0;
+  for (Eigen::Index i = 0; i < N.rows(); ++i) {
+    const double t = test::distance_to_edges(s.shape, s.cloud.P.row(i).transpose());
+    if (t < nbr.delta || t > nbr.r) continue;
+    ++band;
+    sharp_exact += N.row(i).cwiseAbs().maxCoeff() > 1 - 1e-9;
+    pca_exact += B.row(i).cwiseAbs().maxCoeff() > 1 - 1e-9;
+  }
+  ASSERT_GT(band, 500u);
+  EXPECT_GT(static_cast<double>(sharp_exact) / static_cast<double>(band), 0.97);
+  EXPECT_LT(static_cast<double>(pca_exact) / static_cast<double>(band), 0.5);
+}
+
+TEST(Denoise, LowersTheObjectiveAndTheNoise) {
+  const test::SampledShape s = test::sample(test::cube(), 10000, 0.005, 8);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  for (DenoiseScaling sc : {DenoiseScaling::Paper, DenoiseScaling::Normalized}) {
+    DenoiseParams dp;
+    dp.scaling = sc;
+    const DenoiseResult r = denoise(s.cloud.P, nbr.nb, nbr.delta, dp);
+    EXPECT_LT(r.objective_final, 0.9 * r.objective_initial);
+    EXPECT_GT(r.iterations, 0);
+    EXPECT_LT(test::mean_squared_distance(s.shape, r.P), 0.8 * test::mean_squared_distance(s.shape, s.cloud.P));
+    for (Eigen::Index i = 0; i < r.N.rows(); ++i) ASSERT_NEAR(r.N.row(i).norm(), 1.0, 1e-12);
+  }
+}
+
+TEST(Denoise, InputNormalOrientationNeedsInputNormals) {
+  const test::SampledShape s = test::sample(test::cube(), 500, 0.0, 1);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  DenoiseParams dp;
+  dp.orientation = NormalOrientation::InputNormals;
+  dp.max_iterations = 0;
+  dp.sharp_normals = false;
+  EXPECT_THROW(denoise(s.cloud.P, nbr.nb, nbr.delta, dp), InvalidInputError);
+  const DenoiseResult r = denoise(s.cloud.P, nbr.nb, nbr.delta, dp, s.cloud.N);
+  for (Eigen::Index i = 0; i < r.N.rows(); ++i) EXPECT_GE(r.N.row(i).dot(s.cloud.N.row(i)), 0.0);
+}
+
+TEST(Denoise, InvalidParametersThrow) {
+  DenoiseParams p;
+  p.xi = -1;
+  EXPECT_THROW(p.validate(), InvalidInputError);
+  p = DenoiseParams();
+  p.max_iterations = -1;
+  EXPECT_THROW(p.validate(), InvalidInputError);
+  p = DenoiseParams();
+  p.memory = 0;
+  EXPECT_THROW(p.validate(), InvalidInputError);
+  NeighbourhoodParams np;
+  np.radius = 0;
+  EXPECT_THROW(np.validate(), InvalidInputError);
+  np = NeighbourhoodParams();
+  np.min_points = -2;
+  EXPECT_THROW(np.validate(), InvalidInputError);
+  Points tiny(3, 3);
+  tiny.setRandom();
+  EXPECT_THROW(build_neighbourhoods(tiny, NeighbourhoodParams()), InvalidInputError);
+}
+
+TEST(Neighbourhoods, SelfFirstSymmetricAndFallback) {
+  const test::SampledShape s = test::sample(test::cube(), 3000, 0.0, 2);
+  Points P = s.cloud.P;
+  P.conservativeResize(P.rows() + 1, 3);
+  P.row(P.rows() - 1) << 3.0, 3.0, 3.0;  // isolated: gets the kNN fallback
+  const NeighbourhoodResult r = build_neighbourhoods(P, NeighbourhoodParams());
+  EXPECT_GE(r.fallback_count, 1u);
+  const std::size_t last = static_cast<std::size_t>(P.rows() - 1);
+  EXPECT_EQ(r.nb.count(last), 6u);
+  NeighbourhoodParams none;
+  none.min_points = 0;
+  const NeighbourhoodResult plain = build_neighbourhoods(P, none);
+  EXPECT_EQ(plain.nb.count(last), 1u);  // only itself in its ball
+  std::size_t sparse = 0;
+  for (std::size_t i = 0; i < plain.nb.size(); ++i) sparse += plain.nb.count(i) < 6;
+  EXPECT_EQ(sparse, r.fallback_count);
+  for (std::size_t i = 0; i < r.nb.size(); ++i) ASSERT_EQ(r.nb.begin(i)[0], static_cast<int>(i));
+  const ReverseEntries rev = transpose_neighbourhoods(r.nb);
+  EXPECT_EQ(rev.entry.size(), r.nb.index.size());
+  for (std::size_t j = 0; j < r.nb.size(); ++j)
+    for (std::size_t t = rev.offset[j]; t < rev.offset[j + 1]; ++t)
+      ASSERT_EQ(r.nb.index[rev.entry[t]], static_cast<int>(j));
+}
+
+}  // namespace
+}  // namespace rfeps::pipeline

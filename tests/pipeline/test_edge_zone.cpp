@@ -1,0 +1,208 @@
+// Step 2: the exact alternating solver of eq:edge_zone against a generic bound-constrained
+// solver, analytic neighbourhoods, and the three situations.
+#include "core/errors.h"
+#include "core/random.h"
+#include "pipeline/edge_zone.h"
+
+#include <LBFGSB.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace rfeps::pipeline {
+namespace {
+
+Eigen::Vector3d random_unit(SplitMix64& rng) {
+  std::normal_distribution<double> g;
+  Eigen::Vector3d v(g(rng), g(rng), g(rng));
+  return v.normalized();
+}
+
+// Generic solver: L-BFGS-B over (lambda in [0,1]^k, m1, m2 in R^3) with n_d = m_d/|m_d| and the
+// equality sum lambda = k/2 as a quadratic penalty; the result is then projected onto the
+// feasible set and its targets re-optimized, and the exact objective is returned.
+double generic_solve(const std::vector<Eigen::Vector3d>& n, const std::vector<double>& w, const TwoTargetFit& start) {
+  const int k = static_cast<int>(n.size());
+  const double half = 0.5 * k, penalty = 1e3 * *std::max_element(w.begin(), w.end());
+  auto f = [&](const Eigen::VectorXd& y, Eigen::VectorXd& g) {
+    const Eigen::Vector3d m1 = y.segment<3>(k), m2 = y.segment<3>(k + 3);
+    const double l1 = m1.norm(), l2 = m2.norm();
+    const Eigen::Vector3d t1 = m1 / l1, t2 = m2 / l2;
+    double val = 0, sum = 0;
+    Eigen::Vector3d g1 = Eigen::Vector3d::Zero(), g2 = Eigen::Vector3d::Zero();
+    g.setZero(y.size());
+    for (int j = 0; j < k; ++j) {
+      const double r1 = (n[j] - t1).squaredNorm(), r2 = (n[j] - t2).squaredNorm();
+      val += w[j] * (y(j) * r1 + (1 - y(j)) * r2);
+      g(j) = w[j] * (r1 - r2);
+      g1 += -2 * w[j] * y(j) * (n[j] - t1);
+      g2 += -2 * w[j] * (1 - y(j)) * (n[j] - t2);
+      sum += y(j);
+    }
+    val += penalty * (sum - half) * (sum - half);
+    for (int j = 0; j < k; ++j) g(j) += 2 * penalty * (sum - half);
+    g.segment<3>(k) = (Eigen::Matrix3d::Identity() - t1 * t1.transpose()) * g1 / l1;
+    g.segment<3>(k + 3) = (Eigen::Matrix3d::Identity() - t2 * t2.transpose()) * g2 / l2;
+    return val;
+  };
+  Eigen::VectorXd y(k + 6), lb(k + 6), ub(k + 6);
+  for (int j = 0; j < k; ++j) {
+    y(j) = 0.5;
+    lb(j) = 0;
+    ub(j) = 1;
+  }
+  y.segment<3>(k) = start.n1;
+  y.segment<3>(k + 3) = start.n2;
+  lb.tail<6>().setConstant(-1e10);
+  ub.tail<6>().setConstant(1e10);
+  LBFGSpp::LBFGSBParam<double> p;
+  p.max_iterations = 500;
+  p.epsilon = 1e-10;
+  LBFGSpp::LBFGSBSolver<double> solver(p);
+  double fx = 0;
+  try {
+    solver.minimize(f, y, fx, lb, ub);
+  } catch (const std::exception&) {
+    // keep the last iterate
+  }
+  // Project lambda onto {0 <= lambda <= 1, sum = k/2} (bisection on a shift).
+  std::vector<double> lam(static_cast<std::size_t>(k));
+  double lo = -2, hi = 2;
+  for (int it = 0; it < 200; ++it) {
+    const double tau = 0.5 * (lo + hi);
+    double s = 0;
+    for (int j = 0; j < k; ++j) s += std::clamp(y(j) - tau, 0.0, 1.0);
+    (s > half ? lo : hi) = tau;
+  }
+  for (int j = 0; j < k; ++j) lam[static_cast<std::size_t>(j)] = std::clamp(y(j) - 0.5 * (lo + hi), 0.0, 1.0);
+  Eigen::Vector3d m1 = Eigen::Vector3d::Zero(), m2 = Eigen::Vector3d::Zero();
+  for (int j = 0; j < k; ++j) {
+    m1 += w[j] * lam[j] * n[j];
+    m2 += w[j] * (1 - lam[j]) * n[j];
+  }
+  return two_target_objective(n, w, lam, m1.normalized(), m2.normalized());
+}
+
+TEST(EdgeZone, ExactSolverIsNoWorseThanGenericBoundConstrainedSolver) {
+  SplitMix64 rng(42);
+  int strictly_better = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int k = 8 + static_cast<int>(rng() % 25);
+    const Eigen::Vector3d a = random_unit(rng), b = random_unit(rng), c = random_unit(rng);
+    const double spread = 0.05 + 0.3 * rng.uniform();
+    std::vector<Eigen::Vector3d> n;
+    std::vector<double> w;
+    for (int j = 0; j < k; ++j) {
+      const double u = rng.uniform();
+      const Eigen::Vector3d base = u < 0.45 ? a : (u < 0.9 ? b : c);
+      n.push_back((base + spread * random_unit(rng)).normalized());
+      w.push_back(5000 + 5000 * rng.uniform());
+    }
+    const TwoTargetFit fit = fit_two_targets(n, w, 100);
+    double s = 0;
+    for (double l : fit.lambda) {
+      ASSERT_GE(l, 0.0);
+      ASSERT_LE(l, 1.0);
+      s += l;
+    }
+    ASSERT_NEAR(s, 0.5 * k, 1e-12);
+    ASSERT_NEAR(fit.n1.norm(), 1.0, 1e-12);
+    ASSERT_NEAR(fit.objective, two_target_objective(n, w, fit.lambda, fit.n1, fit.n2), 1e-9 * fit.objective + 1e-12);
+    const double generic = generic_solve(n, w, fit);
+    EXPECT_LE(fit.objective, generic * (1 + 1e-9) + 1e-9) << "trial " << trial;
+    strictly_better += fit.objective < generic * (1 - 1e-6);
+  }
+  // Report-only information: the generic solver often stalls above the exact block optimum.
+  RecordProperty("exact_strictly_better", strictly_better);
+}
+
+TEST(EdgeZone, BalancedTwoClusterEdgeHasZeroCostAndTheDihedralAngle) {
+  const Eigen::Vector3d a(0, 0, 1), b(1, 0, 0);
+  std::vector<Eigen::Vector3d> n;
+  std::vector<double> w;
+  for (int j = 0; j < 10; ++j) {
+    n.push_back(j % 2 ? a : b);
+    w.push_back(1.0 + j);
+  }
+  const TwoTargetFit fit = fit_two_targets(n, w, 50);
+  EXPECT_NEAR(fit.objective, 0.0, 1e-12);
+  EXPECT_NEAR(fit.angle_deg, 90.0, 1e-9);
+}
+
+TEST(EdgeZone, FlatNeighbourhoodHasZeroAngle) {
+  std::vector<Eigen::Vector3d> n(12, Eigen::Vector3d(0, 1, 0));
+  std::vector<double> w(12, 1.0);
+  const TwoTargetFit fit = fit_two_targets(n, w, 50);
+  EXPECT_NEAR(fit.angle_deg, 0.0, 1e-6);
+  EXPECT_NEAR(fit.objective, 0.0, 1e-12);
+}
+
+TEST(EdgeZone, ThreeSituations) {
+  // 4 points: p0 flat, p1 an edge (two tight clusters), p2 a "thin tube" (normals around a circle).
+  const int k = 24;
+  Points P(3 * k, 3), N(3 * k, 3);
+  Neighbourhoods nb;
+  nb.offset = {0};
+  for (int c = 0; c < 3; ++c) {
+    for (int j = 0; j < k; ++j) {
+      const Eigen::Index i = c * k + j;
+      P.row(i) << c * 10.0 + 0.001 * j, 0, 0;
+      const double phi = 2 * M_PI * j / k;
+      if (c == 0) N.row(i) << 0, 0, 1;
+      if (c == 1) N.row(i) = (j % 2 ? Eigen::RowVector3d(0, 0, 1) : Eigen::RowVector3d(0, 1, 0));
+      if (c == 2) N.row(i) << std::cos(phi), std::sin(phi), 0;
+    }
+  }
+  for (int c = 0; c < 3; ++c)
+    for (int j = 0; j < k; ++j) {
+      for (int t = 0; t < k; ++t) {
+        nb.index.push_back(c * k + (j + t) % k);
+        nb.dist2.push_back(0);
+      }
+      nb.offset.push_back(nb.index.size());
+    }
+  EdgeZoneParams p;
+  const EdgeZoneResult r = edge_zone(P, N, nb, p);
+  EXPECT_EQ(r.in_zone[0], 0);
+  EXPECT_LT(r.angle_deg[0], 1e-6);
+  EXPECT_EQ(r.in_zone[k], 1);
+  EXPECT_NEAR(r.angle_deg[k], 90, 1e-6);
+  EXPECT_LT(r.cost[k], 1e-12);
+  EXPECT_EQ(r.in_zone[2 * k], 0);  // situation 3: angle large, cost large
+  EXPECT_GT(r.angle_deg[2 * k], 30);
+  EXPECT_GT(r.cost[2 * k], 0.25);
+  EXPECT_EQ(r.thin, static_cast<std::size_t>(k));
+  // The k-means variant sees the same edge.
+  p.method = EdgeZoneMethod::KMeans;
+  const EdgeZoneResult km = edge_zone(P, N, nb, p);
+  EXPECT_EQ(km.in_zone[k], 1);
+  EXPECT_EQ(km.in_zone[0], 0);
+  // The raw sum cost (weights ~1e4) rejects the edge as "thin".
+  p.method = EdgeZoneMethod::Transport;
+  p.cost = EdgeZoneCost::Sum;
+  const EdgeZoneResult sum = edge_zone(P, N, nb, p);
+  EXPECT_EQ(sum.in_zone[k], 1);  // cost exactly 0 there
+  EXPECT_GT(sum.cost[2 * k], r.cost[2 * k]);
+}
+
+TEST(EdgeZone, InvalidParametersThrow) {
+  EdgeZoneParams p;
+  p.epsilon = 0;
+  EXPECT_THROW(p.validate(), InvalidInputError);
+  p = EdgeZoneParams();
+  p.angle_deg = 180;
+  EXPECT_THROW(p.validate(), InvalidInputError);
+  p = EdgeZoneParams();
+  p.cost_threshold = -0.1;
+  EXPECT_THROW(p.validate(), InvalidInputError);
+  p = EdgeZoneParams();
+  p.max_iterations = 0;
+  EXPECT_THROW(p.validate(), InvalidInputError);
+  Points P(2, 3), N(3, 3);
+  Neighbourhoods nb;
+  EXPECT_THROW(edge_zone(P, N, nb, EdgeZoneParams()), InvalidInputError);
+}
+
+}  // namespace
+}  // namespace rfeps::pipeline
