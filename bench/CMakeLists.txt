@@ -1,3 +1,4 @@
 # Google Benchmark executables, one folder per module (bench/<module>/).
 add_subdirectory(batch)
 add_subdirectory(eval)
+add_subdirectory(pipeline)
