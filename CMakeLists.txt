@@ -55,10 +55,14 @@ target_include_directories(rfeps_options INTERFACE ${PROJECT_SOURCE_DIR})
 # Modules
 add_subdirectory(core)      # rfeps::core      types, kd-tree, spacing, normalization, I/O
 add_subdirectory(gt)        # rfeps::gt        built-in CAD shapes, feature curves, sampling, noise
-# (modules are added here as they land: eval, pipeline, config, app)
+add_subdirectory(pipeline)  # rfeps::pipeline steps 1-7 (reconstruction: steps 6-7)
+# (modules are added here as they land: eval, config, app)
 
 if(RFEPS_BUILD_TESTS)
   enable_testing()
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(RFEPS_BUILD_BENCH)
+  add_subdirectory(bench)
 endif()

@@ -4,6 +4,8 @@
 #include "core/normalize.h"
 #include "core/random.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>

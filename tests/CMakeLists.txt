@@ -14,3 +14,4 @@ function(rfeps_add_test name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(pipeline)

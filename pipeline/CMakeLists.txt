@@ -1,0 +1,13 @@
+add_library(rfeps_pipeline
+  base_surface.cpp
+  base_surface_cgal.cpp
+  power_diagram.cpp
+  mesh_check.cpp
+  mesh_repair.cpp
+  feature_lines.cpp
+  reconstruct.cpp
+)
+add_library(rfeps::pipeline ALIAS rfeps_pipeline)
+target_link_libraries(rfeps_pipeline
+  PUBLIC rfeps::core
+  PRIVATE CGAL::CGAL Open3D::Open3D OpenMP::OpenMP_CXX)

@@ -1,0 +1,77 @@
+#pragma once
+/// \file base_surface.h
+/// Step 6 of the paper (Sec. 3.4, `subsec:RPD_recon`): the base surface, a watertight implicit
+/// reconstruction of the augmented point set onto which every point is later projected.
+/// The paper runs screened Poisson reconstruction; two library backends are available behind one
+/// function. The libraries' headers are confined to base_surface.cpp / base_surface_cgal.cpp.
+
+#include "core/types.h"
+
+namespace rfeps::pipeline {
+
+/// Which Poisson implementation computes the base surface.
+enum class PoissonBackend {
+  /// Kazhdan's screened Poisson (octree + marching cubes) as shipped in Open3D 0.16 (the paper's
+  /// choice). Open3D fixes samples-per-node = 1.5 and point weight (screening) = 4 internally.
+  Open3DScreened,
+  /// CGAL's unscreened Poisson with Delaunay-refinement meshing
+  /// (`poisson_surface_reconstruction_delaunay`, what the authors' code uses). Slower, coarser.
+  CgalDelaunay,
+};
+
+/// Parameters of step 6.
+struct BaseSurfaceParams {
+  /// Implementation (paper: screened Poisson).
+  PoissonBackend backend = PoissonBackend::Open3DScreened;
+  /// Open3D: maximum octree depth (grid resolution 2^depth over the scaled bounding cube).
+  /// 8 is Open3D's default; see the report in reconstruct.h for the 7 vs 8 trade-off.
+  int depth = 8;
+  /// Open3D: ratio between the reconstruction cube and the points' bounding cube (>= 1).
+  double scale = 1.1;
+  /// Open3D: linear interpolation of the implicit function at iso-surface extraction.
+  bool linear_fit = false;
+  /// Open3D: remove base-mesh vertices whose sampling density is below this quantile in [0,1)
+  /// (0 = keep all). Trimming opens holes in the base surface; the restricted dual then has
+  /// boundaries that the repair has to fill, so it is off by default.
+  double density_trim_quantile = 0.0;
+  /// Keep only the connected component of the base mesh with the largest area (removes stray
+  /// islands that noisy inputs produce).
+  bool keep_largest_component = true;
+  /// CGAL: lower bound on the facet angles of the Delaunay-refined mesh (degrees).
+  double cgal_angle_deg = 20.0;
+  /// CGAL: upper bound on the Delaunay-ball radii, in units of delta.
+  double cgal_radius = 30.0;
+  /// CGAL: upper bound on the surface-approximation distance, in units of delta.
+  double cgal_distance = 0.375;
+  /// Worker threads for Open3D (0 = all). Open3D's parallel solver is not deterministic
+  /// (measured: the surface changes from run to run with 2 threads); 1 thread is reproducible and,
+  /// on 2 cores, hardly slower (Open3D's Poisson is mostly serial), hence the default.
+  int threads = 1;
+
+  /// Throws InvalidInputError naming the offending field.
+  void validate() const;
+};
+
+/// Output of step 6.
+struct BaseSurfaceResult {
+  TriangleMesh mesh;             ///< closed (unless trimmed) triangle mesh, outward oriented
+  int removed_components = 0;    ///< components dropped by keep_largest_component
+  int trimmed_vertices = 0;      ///< vertices removed by density trimming
+  bool flipped = false;          ///< the library's orientation was inward and was reversed
+  double seconds = 0.0;          ///< wall time
+};
+
+/// Screened (or unscreened) Poisson reconstruction of an oriented point cloud.
+/// \param cloud  #P by 3 positions with #P by 3 outward unit normals (required).
+/// \param delta  the point spacing (used for the CGAL backend's length bounds).
+/// \throws InvalidInputError on bad parameters, missing normals, fewer than 4 points or when the
+///         library returns an empty surface.
+BaseSurfaceResult base_surface(const PointCloud& cloud, const BaseSurfaceParams& params,
+                               double delta);
+
+namespace detail {
+/// CGAL backend (base_surface_cgal.cpp). Returns a mesh with outward orientation.
+TriangleMesh cgal_poisson(const PointCloud& cloud, const BaseSurfaceParams& params, double delta);
+}  // namespace detail
+
+}  // namespace rfeps::pipeline

@@ -1,0 +1,306 @@
+// Repair of the restricted dual (see mesh_repair.h for the method). CGAL headers stay here.
+#include "pipeline/mesh_repair.h"
+
+#include "core/errors.h"
+#include "pipeline/mesh_check.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <numeric>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace rfeps::pipeline {
+
+void RepairParams::validate() const {
+  if (max_rounds < 1 || max_rounds > 100)
+    throw InvalidInputError("repair parameters: max_rounds must be in [1, 100], got " + std::to_string(max_rounds));
+  if (!(min_component_fraction >= 0.0 && min_component_fraction < 1.0))
+    throw InvalidInputError("repair parameters: min_component_fraction must be in [0, 1), got " +
+                            std::to_string(min_component_fraction));
+}
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Face = std::array<int, 3>;
+using SM = CGAL::Surface_mesh<K::Point_3>;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+std::uint64_t edge_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+K::Point_3 point(const Points& V, int i) { return {V(i, 0), V(i, 1), V(i, 2)}; }
+
+bool degenerate(const Points& V, const Face& f) {
+  if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) return true;
+  return CGAL::collinear(point(V, f[0]), point(V, f[1]), point(V, f[2]));
+}
+
+void compact(std::vector<Face>& F, std::vector<char>& dead) {
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < F.size(); ++i)
+    if (!dead[i]) F[k++] = F[i];
+  F.resize(k);
+  dead.assign(k, 0);
+}
+
+/// Steps 1-2 of the method: returns true when anything was removed.
+bool remove_bad_faces(const Points& V, std::vector<Face>& F, RepairStats& st) {
+  bool any = false;
+  std::vector<char> dead(F.size(), 0);
+  for (std::size_t i = 0; i < F.size(); ++i)
+    if (degenerate(V, F[i])) {
+      dead[i] = 1;
+      ++st.degenerate_faces_removed;
+    }
+  {
+    std::vector<std::pair<Face, std::size_t>> s;
+    for (std::size_t i = 0; i < F.size(); ++i)
+      if (!dead[i]) {
+        Face t = F[i];
+        std::sort(t.begin(), t.end());
+        s.emplace_back(t, i);
+      }
+    std::sort(s.begin(), s.end());
+    for (std::size_t i = 0; i < s.size();) {
+      std::size_t j = i + 1;
+      while (j < s.size() && s[j].first == s[i].first) ++j;
+      if (j - i > 1)
+        for (std::size_t k = i; k < j; ++k) {
+          dead[s[k].second] = 1;
+          ++st.duplicate_faces_removed;
+        }
+      i = j;
+    }
+  }
+  any = std::find(dead.begin(), dead.end(), 1) != dead.end();
+  compact(F, dead);
+
+  for (;;) {
+    bool changed = false;
+    // Edges with > 2 faces, or 2 faces in the same direction.
+    std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> edges;  // face, direction
+    edges.reserve(F.size() * 2);
+    for (std::size_t i = 0; i < F.size(); ++i)
+      for (int c = 0; c < 3; ++c) {
+        const int a = F[i][static_cast<std::size_t>(c)], b = F[i][static_cast<std::size_t>((c + 1) % 3)];
+        edges[edge_key(a, b)].emplace_back(static_cast<int>(i), a < b ? 1 : -1);
+      }
+    for (const auto& [key, list] : edges) {
+      if (list.size() > 2) {
+        for (const auto& [f, d] : list)
+          if (!dead[static_cast<std::size_t>(f)]) {
+            dead[static_cast<std::size_t>(f)] = 1;
+            ++st.nonmanifold_edge_faces_removed;
+          }
+      } else if (list.size() == 2 && list[0].second == list[1].second) {
+        for (const auto& [f, d] : list)
+          if (!dead[static_cast<std::size_t>(f)]) {
+            dead[static_cast<std::size_t>(f)] = 1;
+            ++st.inconsistent_faces_removed;
+          }
+      }
+    }
+    if (std::find(dead.begin(), dead.end(), 1) != dead.end()) {
+      compact(F, dead);
+      changed = true;
+    }
+    // Non-manifold vertices: the link (opposite edges of the incident faces) must be connected.
+    if (!changed) {
+      std::unordered_map<int, std::vector<int>> inc;
+      for (std::size_t i = 0; i < F.size(); ++i)
+        for (int c = 0; c < 3; ++c) inc[F[i][static_cast<std::size_t>(c)]].push_back(static_cast<int>(i));
+      std::vector<int> local, parent;
+      for (const auto& [v, faces] : inc) {
+        local.clear();
+        for (int f : faces)
+          for (int c = 0; c < 3; ++c)
+            if (F[static_cast<std::size_t>(f)][static_cast<std::size_t>(c)] != v)
+              local.push_back(F[static_cast<std::size_t>(f)][static_cast<std::size_t>(c)]);
+        std::sort(local.begin(), local.end());
+        local.erase(std::unique(local.begin(), local.end()), local.end());
+        parent.resize(local.size());
+        std::iota(parent.begin(), parent.end(), 0);
+        auto idx = [&](int x) { return static_cast<int>(std::lower_bound(local.begin(), local.end(), x) - local.begin()); };
+        auto find = [&](int x) {
+          while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)];
+          return x;
+        };
+        int groups = static_cast<int>(local.size());
+        for (int f : faces) {
+          int o[2], k = 0;
+          for (int c = 0; c < 3; ++c)
+            if (F[static_cast<std::size_t>(f)][static_cast<std::size_t>(c)] != v)
+              o[k++] = F[static_cast<std::size_t>(f)][static_cast<std::size_t>(c)];
+          const int x = find(idx(o[0])), y = find(idx(o[1]));
+          if (x != y) {
+            parent[static_cast<std::size_t>(std::max(x, y))] = std::min(x, y);
+            --groups;
+          }
+        }
+        if (groups > 1)
+          for (int f : faces)
+            if (!dead[static_cast<std::size_t>(f)]) {
+              dead[static_cast<std::size_t>(f)] = 1;
+              ++st.nonmanifold_vertex_faces_removed;
+            }
+      }
+      if (std::find(dead.begin(), dead.end(), 1) != dead.end()) {
+        compact(F, dead);
+        changed = true;
+      }
+    }
+    if (!changed) break;
+    any = true;
+  }
+  return any;
+}
+
+void remove_small_components(std::vector<Face>& F, double fraction, RepairStats& st) {
+  if (F.empty() || fraction <= 0) return;
+  Faces M(static_cast<Eigen::Index>(F.size()), 3);
+  for (std::size_t i = 0; i < F.size(); ++i) M.row(static_cast<Eigen::Index>(i)) << F[i][0], F[i][1], F[i][2];
+  std::vector<int> comp;
+  const int nc = face_components(M, comp);
+  if (nc <= 1) return;
+  std::vector<int> size(static_cast<std::size_t>(nc), 0);
+  for (int c : comp) ++size[static_cast<std::size_t>(c)];
+  const int largest = *std::max_element(size.begin(), size.end());
+  std::vector<char> dead(F.size(), 0);
+  for (int c = 0; c < nc; ++c)
+    if (size[static_cast<std::size_t>(c)] < fraction * largest) {
+      ++st.small_components_removed;
+      st.small_component_faces_removed += size[static_cast<std::size_t>(c)];
+    }
+  for (std::size_t i = 0; i < F.size(); ++i)
+    dead[i] = size[static_cast<std::size_t>(comp[i])] < fraction * largest;
+  compact(F, dead);
+}
+
+/// Step 4: fills every boundary loop; returns the number of loops that were found.
+int fill_holes(const Points& V, std::vector<Face>& F, RepairStats& st) {
+  SM sm;
+  std::unordered_map<int, SM::Vertex_index> vmap;
+  std::vector<int> back;
+  for (const auto& f : F)
+    for (int v : f)
+      if (vmap.emplace(v, SM::Vertex_index()).second) {
+        vmap[v] = sm.add_vertex(point(V, v));
+        back.push_back(v);
+      }
+  std::vector<Face> rejected;
+  for (const auto& f : F) {
+    const auto fd = sm.add_face(vmap[f[0]], vmap[f[1]], vmap[f[2]]);
+    if (fd == SM::null_face()) rejected.push_back(f);
+  }
+  // Faces Surface_mesh refuses (would be non-manifold) count as removed; their holes get filled.
+  st.nonmanifold_vertex_faces_removed += static_cast<int>(rejected.size());
+  std::vector<SM::Halfedge_index> loops;
+  {
+    std::vector<char> seen(sm.number_of_halfedges(), 0);
+    for (auto h : sm.halfedges()) {
+      if (!sm.is_border(h) || seen[h.idx()]) continue;
+      loops.push_back(h);
+      auto g = h;
+      do {
+        seen[g.idx()] = 1;
+        g = sm.next(g);
+      } while (g != h);
+    }
+  }
+  int unfilled = 0;
+  for (auto h : loops) {
+    if (!sm.is_border(h)) continue;  // closed meanwhile by an earlier fill
+    std::vector<SM::Face_index> added;
+    PMP::triangulate_hole(sm, h, std::back_inserter(added));
+    if (added.empty()) {
+      ++unfilled;
+    } else {
+      ++st.holes_filled;
+      st.hole_faces_added += static_cast<int>(added.size());
+    }
+  }
+  st.holes_unfilled = unfilled;  // loops still open after this round
+  F.clear();
+  for (auto fd : sm.faces()) {
+    Face f;
+    int k = 0;
+    for (auto v : CGAL::vertices_around_face(sm.halfedge(fd), sm))
+      if (k < 3) f[static_cast<std::size_t>(k++)] = back[v.idx()];
+    if (k == 3) F.push_back(f);
+  }
+  return static_cast<int>(loops.size());
+}
+
+/// Step 6: orientation of closed components by the sign of their volume; a negative component
+/// inside another component's bounding box is taken to be a cavity and kept.
+void orient_components(const Points& V, std::vector<Face>& F, RepairStats& st) {
+  if (F.empty()) return;
+  Faces M(static_cast<Eigen::Index>(F.size()), 3);
+  for (std::size_t i = 0; i < F.size(); ++i) M.row(static_cast<Eigen::Index>(i)) << F[i][0], F[i][1], F[i][2];
+  std::vector<int> comp;
+  const int nc = face_components(M, comp);
+  std::vector<double> vol(static_cast<std::size_t>(nc), 0.0);
+  std::vector<Eigen::Vector3d> lo(static_cast<std::size_t>(nc), Eigen::Vector3d::Constant(1e300)),
+      hi(static_cast<std::size_t>(nc), Eigen::Vector3d::Constant(-1e300));
+  for (std::size_t i = 0; i < F.size(); ++i) {
+    const Eigen::Vector3d a = V.row(F[i][0]), b = V.row(F[i][1]), c = V.row(F[i][2]);
+    const auto ci = static_cast<std::size_t>(comp[i]);
+    vol[ci] += a.dot(b.cross(c)) / 6.0;
+    for (const auto* p : {&a, &b, &c}) {
+      lo[ci] = lo[ci].cwiseMin(*p);
+      hi[ci] = hi[ci].cwiseMax(*p);
+    }
+  }
+  std::vector<char> flip(static_cast<std::size_t>(nc), 0);
+  for (int c = 0; c < nc; ++c) {
+    if (vol[static_cast<std::size_t>(c)] >= 0) continue;
+    bool nested = false;
+    for (int d = 0; d < nc && !nested; ++d)
+      nested = d != c && (lo[static_cast<std::size_t>(d)].array() <= lo[static_cast<std::size_t>(c)].array()).all() &&
+               (hi[static_cast<std::size_t>(d)].array() >= hi[static_cast<std::size_t>(c)].array()).all();
+    if (!nested) {
+      flip[static_cast<std::size_t>(c)] = 1;
+      ++st.components_flipped;
+    }
+  }
+  for (std::size_t i = 0; i < F.size(); ++i)
+    if (flip[static_cast<std::size_t>(comp[i])]) std::swap(F[i][1], F[i][2]);
+}
+
+}  // namespace
+
+RepairStats repair_mesh(TriangleMesh& mesh, const RepairParams& params) {
+  params.validate();
+  RepairStats st;
+  std::vector<Face> F(static_cast<std::size_t>(mesh.F.rows()));
+  for (std::size_t i = 0; i < F.size(); ++i)
+    F[i] = {mesh.F(static_cast<Eigen::Index>(i), 0), mesh.F(static_cast<Eigen::Index>(i), 1),
+            mesh.F(static_cast<Eigen::Index>(i), 2)};
+  for (int round = 0; round < params.max_rounds; ++round) {
+    st.rounds = round + 1;
+    const bool removed = remove_bad_faces(mesh.V, F, st);
+    remove_small_components(F, params.min_component_fraction, st);
+    int loops = 0;
+    if (params.fill_holes) loops = fill_holes(mesh.V, F, st);
+    if (!removed && loops == 0) break;
+    if (!params.fill_holes) break;
+  }
+  orient_components(mesh.V, F, st);
+  mesh.F.resize(static_cast<Eigen::Index>(F.size()), 3);
+  for (std::size_t i = 0; i < F.size(); ++i) mesh.F.row(static_cast<Eigen::Index>(i)) << F[i][0], F[i][1], F[i][2];
+  return st;
+}
+
+}  // namespace rfeps::pipeline

@@ -1,0 +1,62 @@
+#pragma once
+/// \file mesh_repair.h
+/// Repair of the restricted dual (step 7) into a closed, 2-manifold, consistently oriented mesh.
+///
+/// Where the dual of the restricted power diagram is not a closed 2-manifold (a dual edge crossing
+/// the base surface several times, power cells that are not disks, thin parts, slivers), the
+/// offending faces are removed and the resulting holes filled:
+///  1. remove degenerate faces (repeated vertex, exactly collinear vertices) and duplicated faces;
+///  2. remove every face around an edge with more than two faces, or with two faces traversing it
+///     in the same direction; remove every face around a non-manifold vertex; repeat until none;
+///  3. remove components with fewer faces than a fraction of the largest one;
+///  4. fill every boundary loop with CGAL::Polygon_mesh_processing::triangulate_hole (Liepa's
+///     minimal-area/dihedral triangulation on the boundary vertices only: no new vertices, so
+///     every vertex stays an input point; existing edges are never duplicated);
+///  5. repeat 1-4 until valid or `max_rounds` is reached;
+///  6. flip components whose enclosed volume is negative unless they nest inside another component.
+/// Every removal and addition is counted in RepairStats.
+
+#include "core/types.h"
+
+namespace rfeps::pipeline {
+
+/// Parameters of the repair.
+struct RepairParams {
+  /// Maximum number of remove/fill rounds.
+  int max_rounds = 8;
+  /// Components with fewer faces than this fraction of the largest component are removed.
+  double min_component_fraction = 0.01;
+  /// Fill the holes left by the removals (off: the result keeps its boundaries, and says so).
+  bool fill_holes = true;
+  /// Throws InvalidInputError naming the offending field.
+  void validate() const;
+};
+
+/// What the repair did.
+struct RepairStats {
+  int degenerate_faces_removed = 0;        ///< repeated-index or collinear faces
+  int duplicate_faces_removed = 0;         ///< faces with the vertex set of another face
+  int nonmanifold_edge_faces_removed = 0;  ///< faces around edges with > 2 faces
+  int inconsistent_faces_removed = 0;      ///< faces around edges traversed twice in one direction
+  int nonmanifold_vertex_faces_removed = 0;///< faces around vertices with several fans
+  int small_components_removed = 0;        ///< components below min_component_fraction
+  int small_component_faces_removed = 0;   ///< their faces
+  int holes_filled = 0;                    ///< boundary loops triangulated
+  int hole_faces_added = 0;                ///< faces created by hole filling
+  int holes_unfilled = 0;                  ///< boundary loops the hole filler could not close
+  int components_flipped = 0;              ///< components whose orientation was reversed
+  int rounds = 0;                          ///< remove/fill rounds run
+  /// Number of faces removed or added in total (0 = the dual was already valid).
+  int changes() const {
+    return degenerate_faces_removed + duplicate_faces_removed + nonmanifold_edge_faces_removed +
+           inconsistent_faces_removed + nonmanifold_vertex_faces_removed +
+           small_component_faces_removed + hole_faces_added + components_flipped;
+  }
+};
+
+/// Repairs the faces of `mesh` in place (vertex rows are not changed; unreferenced vertices are
+/// kept — compact them with remove_unreferenced_vertices). Returns what was done; check the result
+/// with check_mesh() to know whether every guarantee holds.
+RepairStats repair_mesh(TriangleMesh& mesh, const RepairParams& params);
+
+}  // namespace rfeps::pipeline

@@ -1,0 +1,220 @@
+// Reconstruction (steps 6-7) on analytic shapes: clean cube with exact edge points, a sphere
+// without edge points, RPD vs RVD, and degenerate inputs.
+#include "pipeline/reconstruct.h"
+#include "recon_fixtures.h"
+
+#include "core/errors.h"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <limits>
+
+using namespace rfeps;
+using namespace rfeps::pipeline;
+
+namespace {
+
+/// Distance from p to the nearest GT cube edge.
+double edge_distance(const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& [a, b] : test::cube_edges()) best = std::min(best, test::point_segment_distance(p, a, b));
+  return best;
+}
+
+struct CubeRun {
+  PointCloud cloud;
+  double delta = 0;
+  ReconstructionResult r;
+};
+
+const CubeRun& cube20k() {
+  static const CubeRun run = [] {
+    CubeRun c;
+    c.cloud = test::cube_cloud(20000, 7, &c.delta);
+    c.r = reconstruct(c.cloud, ReconstructionParams{});
+    return c;
+  }();
+  return run;
+}
+
+}  // namespace
+
+TEST(Reconstruct, CleanCubeIsClosedManifoldGenusZero) {
+  const auto& run = cube20k();
+  const auto& r = run.r;
+  EXPECT_TRUE(r.valid) << "boundary " << r.check.boundary_edges << " nm-edges " << r.check.nonmanifold_edges
+                       << " nm-vertices " << r.check.nonmanifold_vertices << " degenerate " << r.check.degenerate_faces;
+  EXPECT_EQ(r.check.genus, 0);
+  EXPECT_EQ(r.check.components, 1);
+  EXPECT_NEAR(r.check.volume, 1.0, 0.01);
+  EXPECT_GT(r.mesh.F.rows(), 20000);
+  // Every output vertex is an input point, bit for bit.
+  ASSERT_EQ(static_cast<Eigen::Index>(r.vertex_index.size()), r.mesh.V.rows());
+  for (Eigen::Index v = 0; v < r.mesh.V.rows(); ++v)
+    ASSERT_EQ(r.mesh.V.row(v), run.cloud.P.row(r.vertex_index[static_cast<std::size_t>(v)]));
+  EXPECT_GT(r.spr_seconds, 0);
+  EXPECT_GT(r.rpd_seconds, 0);
+  EXPECT_NEAR(r.delta, run.delta, 0.2 * run.delta);  // automatic spacing, edge points included
+}
+
+TEST(Reconstruct, CleanCubeRecoversTheTwelveEdges) {
+  const auto& r = cube20k().r;
+  ASSERT_GE(r.features.size(), 12u);
+  // Every feature vertex and every segment midpoint lies on a GT edge.
+  double worst = 0;
+  for (const auto& c : r.features.curves)
+    for (Eigen::Index i = 0; i < c.rows(); ++i) {
+      worst = std::max(worst, edge_distance(c.row(i).transpose()));
+      if (i > 0) worst = std::max(worst, edge_distance(0.5 * (c.row(i) + c.row(i - 1)).transpose()));
+    }
+  EXPECT_LE(worst, 1e-9);
+  // The feature lines cover every GT edge: 200 samples per edge all lie on a feature segment.
+  int uncovered = 0;
+  for (const auto& [a, b] : test::cube_edges())
+    for (int s = 0; s <= 200; ++s) {
+      const Eigen::Vector3d p = a + (b - a) * (s / 200.0);
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& c : r.features.curves)
+        for (Eigen::Index i = 1; i < c.rows(); ++i)
+          best = std::min(best, test::point_segment_distance(p, c.row(i - 1).transpose(), c.row(i).transpose()));
+      uncovered += best > 1e-9 ? 1 : 0;
+    }
+  EXPECT_EQ(uncovered, 0);
+  EXPECT_NEAR(r.features.total_length(), 12.0, 1e-9);
+  // The mesh has no triangle straddling a cube edge.
+  EXPECT_EQ(test::straddling_faces(r.mesh), 0);
+}
+
+TEST(Reconstruct, PowerDiagramBeatsVoronoiOnFeatureAlignment) {
+  const auto& run = cube20k();
+  ReconstructionParams rvd;
+  rvd.power.edge_weight = 0.0;  // paper's RVD ablation
+  const ReconstructionResult v = reconstruct(run.cloud, rvd);
+  EXPECT_TRUE(v.valid);
+  const int rpd_straddle = test::straddling_faces(run.r.mesh);
+  const int rvd_straddle = test::straddling_faces(v.mesh);
+  EXPECT_GT(rvd_straddle, 200);  // the RVD cuts corners across the edges
+  EXPECT_LT(rpd_straddle, rvd_straddle / 20);
+  EXPECT_GT(run.r.dual_stats.hidden_points, 0);  // weighted edge points hide close neighbours
+  EXPECT_EQ(v.dual_stats.hidden_points, 0);
+}
+
+TEST(Reconstruct, SmoothSphereWithoutEdgePoints) {
+  const TriangleMesh sphere = test::icosphere(4);
+  gt::SurfaceSamples s = gt::sample_surface(sphere, 15000, 3);
+  PointCloud c;
+  c.P = s.P;
+  c.N = s.N;
+  const ReconstructionResult r = reconstruct(c, ReconstructionParams{});
+  EXPECT_TRUE(r.valid);
+  EXPECT_EQ(r.check.genus, 0);
+  EXPECT_EQ(r.check.components, 1);
+  EXPECT_TRUE(r.features.curves.empty());
+  EXPECT_NEAR(r.check.volume, 4.0 / 3.0 * M_PI, 0.02 * 4.0 / 3.0 * M_PI);
+}
+
+TEST(Reconstruct, ResultDoesNotDependOnThreadCount) {
+  PointCloud c = test::cube_cloud(4000, 11);
+  const int old = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const ReconstructionResult a = reconstruct(c, ReconstructionParams{});
+  omp_set_num_threads(std::max(2, old));
+  const ReconstructionResult b = reconstruct(c, ReconstructionParams{});
+  omp_set_num_threads(old);
+  EXPECT_EQ(a.mesh.F, b.mesh.F);
+  EXPECT_EQ(a.mesh.V, b.mesh.V);
+}
+
+TEST(Reconstruct, DuplicatedPointsGiveAValidMesh) {
+  PointCloud c = test::cube_cloud(3000, 5);
+  PointCloud d;
+  d.P.resize(2 * c.P.rows(), 3);
+  d.N.resize(2 * c.P.rows(), 3);
+  d.P << c.P, c.P;
+  d.N << c.N, c.N;
+  d.labels = c.labels;
+  d.labels.insert(d.labels.end(), c.labels.begin(), c.labels.end());
+  ReconstructionParams p;
+  p.delta = 1.0 / 50;  // the automatic spacing would be 0-ish with every point doubled
+  const ReconstructionResult r = reconstruct(d, p);
+  EXPECT_TRUE(r.valid);
+  EXPECT_GE(r.dual_stats.hidden_points, static_cast<int>(c.P.rows()));
+}
+
+TEST(Reconstruct, DegenerateInputsGiveClearErrors) {
+  ReconstructionParams p;
+  PointCloud empty;
+  EXPECT_THROW(reconstruct(empty, p), InvalidInputError);
+  PointCloud three;
+  three.P.resize(3, 3);
+  three.P << 0, 0, 0, 1, 0, 0, 0, 1, 0;
+  three.N = Points::Zero(3, 3);
+  three.N.col(2).setOnes();
+  EXPECT_THROW(reconstruct(three, p), InvalidInputError);
+  PointCloud no_normals = test::cube_cloud(500, 1);
+  no_normals.N.resize(0, 3);
+  EXPECT_THROW(reconstruct(no_normals, p), InvalidInputError);
+  PointCloud nan = test::cube_cloud(500, 1);
+  nan.P(3, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(reconstruct(nan, p), InvalidInputError);
+  PointCloud same;  // all points identical
+  same.P = Points::Zero(50, 3);
+  same.N = Points::Zero(50, 3);
+  same.N.col(0).setOnes();
+  EXPECT_THROW(reconstruct(same, p), InvalidInputError);
+  ReconstructionParams bad;
+  bad.power.edge_weight = -1;
+  EXPECT_THROW(reconstruct(test::cube_cloud(500, 1), bad), InvalidInputError);
+  bad = ReconstructionParams{};
+  bad.base.depth = 20;
+  EXPECT_THROW(reconstruct(test::cube_cloud(500, 1), bad), InvalidInputError);
+}
+
+TEST(Reconstruct, CoplanarPointsGiveAnErrorOrAValidMesh) {
+  PointCloud c;
+  const int n = 40;
+  c.P.resize(n * n, 3);
+  c.N.resize(n * n, 3);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      c.P.row(i * n + j) << i / double(n), j / double(n), 0.0;
+      c.N.row(i * n + j) << 0, 0, 1;
+    }
+  try {
+    reconstruct(c, ReconstructionParams{});
+    FAIL() << "coplanar input accepted";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("coplanar"), std::string::npos) << e.what();
+  }
+  // Nearly coplanar (a thin slab of two parallel layers) is a real 3D input: valid or an error.
+  PointCloud slab;
+  slab.P.resize(2 * n * n, 3);
+  slab.N.resize(2 * n * n, 3);
+  slab.P << c.P, c.P;
+  slab.N << c.N, -c.N;
+  slab.P.bottomRows(n * n).col(2).setConstant(-0.05);
+  try {
+    const ReconstructionResult r = reconstruct(slab, ReconstructionParams{});
+    EXPECT_TRUE(r.valid);
+  } catch (const InvalidInputError& e) {
+    SUCCEED() << e.what();
+  }
+}
+
+TEST(Reconstruct, CancelledByProgressCallback) {
+  PointCloud c = test::cube_cloud(500, 1);
+  EXPECT_THROW(reconstruct(c, ReconstructionParams{}, [](double f) { return f < 0.4; }), Cancelled);
+}
+
+
+TEST(BaseSurface, ScreenedPoissonGeometryIsReproducible) {
+  double delta = 0;
+  PointCloud c = test::cube_cloud(4000, 11, &delta);
+  BaseSurfaceParams p;
+  p.threads = 1;
+  const BaseSurfaceResult a = base_surface(c, p, delta);
+  const BaseSurfaceResult b = base_surface(c, p, delta);
+  EXPECT_EQ(a.mesh.V, b.mesh.V);
+  EXPECT_EQ(a.mesh.F, b.mesh.F);
+}
