@@ -8,6 +8,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <map>
 
 using namespace rfeps;
@@ -62,13 +63,26 @@ void BM_RestrictedDual(benchmark::State& state) {
   state.counters["dual_s"] = dual / it;
 }
 
+/// Distance from p to the surface of the cube [-0.5,0.5]^3.
+double cube_distance(const Eigen::Vector3d& p) {
+  const Eigen::Vector3d q = p.cwiseAbs() - Eigen::Vector3d::Constant(0.5);
+  if ((q.array() <= 0).all()) return -q.maxCoeff();
+  return q.cwiseMax(0.0).norm();
+}
+
+/// Full steps 6-7 on the cube; args: points, depth, noise in 1e-4 of the diagonal. Counters give
+/// what the depth does to the result: validity, repairs, faces straddling a cube edge, and the
+/// mean distance of face centroids to the true cube (clean input: 0 for faces inside a face).
 void BM_Reconstruct(benchmark::State& state) {
-  const Input& in = cube_input(static_cast<std::size_t>(state.range(0)));
+  Input in = cube_input(static_cast<std::size_t>(state.range(0)));
+  const double noise = static_cast<double>(state.range(2)) * 1e-4;
+  if (noise > 0) gt::add_gaussian_noise(in.cloud.P, gt::noise_sigma(noise, in.cloud.P), 99);
   ReconstructionParams p;
   p.base.depth = static_cast<int>(state.range(1));
   double spr = 0, rpd = 0, rep = 0;
+  ReconstructionResult r;
   for (auto _ : state) {
-    ReconstructionResult r = reconstruct(in.cloud, p);
+    r = reconstruct(in.cloud, p);
     spr += r.spr_seconds;
     rpd += r.rpd_seconds;
     rep += r.repair_seconds;
@@ -78,10 +92,19 @@ void BM_Reconstruct(benchmark::State& state) {
   state.counters["spr_s"] = spr / it;
   state.counters["rpd_s"] = rpd / it;
   state.counters["repair_s"] = rep / it;
+  state.counters["valid"] = r.valid ? 1 : 0;
+  state.counters["repairs"] = r.repair.changes();
+  state.counters["multi_hit"] = r.dual_stats.multi_hit_facets;
+  state.counters["straddle"] = test::straddling_faces(r.mesh);
+  double dist = 0;
+  for (Eigen::Index f = 0; f < r.mesh.F.rows(); ++f)
+    dist += cube_distance((r.mesh.V.row(r.mesh.F(f, 0)) + r.mesh.V.row(r.mesh.F(f, 1)) + r.mesh.V.row(r.mesh.F(f, 2))).transpose() / 3.0);
+  state.counters["centroid_dist_1e4"] = 1e4 * dist / static_cast<double>(std::max<Eigen::Index>(1, r.mesh.F.rows()));
+  state.counters["feature_len"] = r.features.total_length();
 }
 
 }  // namespace
 
 BENCHMARK(BM_BaseSurface)->ArgsProduct({{10000, 50000, 100000}, {6, 7, 8}, {1, 0}})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RestrictedDual)->ArgsProduct({{10000, 50000, 100000}, {7}})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Reconstruct)->ArgsProduct({{50000}, {7, 8}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RestrictedDual)->ArgsProduct({{10000, 50000, 100000}, {8}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Reconstruct)->ArgsProduct({{50000}, {5, 6, 7, 8}, {0, 25}})->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -25,7 +25,7 @@ struct BaseSurfaceParams {
   PoissonBackend backend = PoissonBackend::Open3DScreened;
   /// Open3D: maximum octree depth (grid resolution 2^depth over the scaled bounding cube).
   /// 8 is Open3D's default; see the report in reconstruct.h for the 7 vs 8 trade-off.
-  int depth = 8;
+  int depth = 6;
   /// Open3D: ratio between the reconstruction cube and the points' bounding cube (>= 1).
   double scale = 1.1;
   /// Open3D: linear interpolation of the implicit function at iso-surface extraction.

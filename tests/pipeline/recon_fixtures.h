@@ -14,11 +14,11 @@
 
 namespace rfeps::test {
 
-/// Axis-aligned box [-h, h]^3 as 12 outward triangles.
-inline TriangleMesh box_mesh(double h = 0.5) {
+/// Axis-aligned box [lo, hi] as 12 outward triangles.
+inline TriangleMesh box_mesh(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   TriangleMesh m;
   m.V.resize(8, 3);
-  for (int i = 0; i < 8; ++i) m.V.row(i) << (i & 1 ? h : -h), (i & 2 ? h : -h), (i & 4 ? h : -h);
+  for (int i = 0; i < 8; ++i) m.V.row(i) << (i & 1 ? hi[0] : lo[0]), (i & 2 ? hi[1] : lo[1]), (i & 4 ? hi[2] : lo[2]);
   m.F.resize(12, 3);
   m.F << 0, 2, 1, 1, 2, 3,  // z = -h
       4, 5, 6, 5, 7, 6,     // z = +h
@@ -27,6 +27,11 @@ inline TriangleMesh box_mesh(double h = 0.5) {
       0, 4, 2, 2, 4, 6,     // x = -h
       1, 3, 5, 3, 7, 5;     // x = +h
   return m;
+}
+
+/// Axis-aligned box [-h, h]^3.
+inline TriangleMesh box_mesh(double h = 0.5) {
+  return box_mesh(Eigen::Vector3d::Constant(-h), Eigen::Vector3d::Constant(h));
 }
 
 /// Unit-radius icosphere with `levels` subdivisions (vertices on the sphere), outward.
@@ -67,21 +72,27 @@ inline TriangleMesh icosphere(int levels) {
   return out;
 }
 
-/// The 12 edges of [-h,h]^3 as segment endpoints.
-inline std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> cube_edges(double h = 0.5) {
+/// The 12 edges of the box [lo, hi] as segment endpoints.
+inline std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> box_edges(const Eigen::Vector3d& lo,
+                                                                          const Eigen::Vector3d& hi) {
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> E;
   for (int axis = 0; axis < 3; ++axis)
     for (int s1 = 0; s1 < 2; ++s1)
       for (int s2 = 0; s2 < 2; ++s2) {
         Eigen::Vector3d a, b;
         const int u = (axis + 1) % 3, w = (axis + 2) % 3;
-        a[axis] = -h;
-        b[axis] = h;
-        a[u] = b[u] = s1 ? h : -h;
-        a[w] = b[w] = s2 ? h : -h;
+        a[axis] = lo[axis];
+        b[axis] = hi[axis];
+        a[u] = b[u] = s1 ? hi[u] : lo[u];
+        a[w] = b[w] = s2 ? hi[w] : lo[w];
         E.emplace_back(a, b);
       }
   return E;
+}
+
+/// The 12 edges of [-h,h]^3.
+inline std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> cube_edges(double h = 0.5) {
+  return box_edges(Eigen::Vector3d::Constant(-h), Eigen::Vector3d::Constant(h));
 }
 
 inline double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -93,30 +104,29 @@ inline double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vect
 /// Clean cube cloud: `n` area-uniform samples with exact normals (label 0), plus edge points
 /// (label 2) spaced about delta along each of the 12 edges, corners included once, with the mean
 /// of the adjacent face normals. Returns the cloud; `delta_out` receives the samples' spacing.
-inline PointCloud cube_cloud(std::size_t n, std::uint64_t seed, double* delta_out = nullptr,
-                             bool with_edge_points = true) {
-  const TriangleMesh box = box_mesh();
+inline PointCloud box_cloud(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::size_t n,
+                            std::uint64_t seed, double* delta_out = nullptr, bool with_edge_points = true) {
+  const TriangleMesh box = box_mesh(lo, hi);
   gt::SurfaceSamples s = gt::sample_surface(box, n, seed);
   const double delta = average_spacing(s.P, 6);
   if (delta_out) *delta_out = delta;
   std::vector<Eigen::Vector3d> EP, EN;
   if (with_edge_points) {
+    const Eigen::Vector3d centre = 0.5 * (lo + hi);
     for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d p(c & 1 ? 0.5 : -0.5, c & 2 ? 0.5 : -0.5, c & 4 ? 0.5 : -0.5);
+      const Eigen::Vector3d p(c & 1 ? hi[0] : lo[0], c & 2 ? hi[1] : lo[1], c & 4 ? hi[2] : lo[2]);
       EP.push_back(p);
-      EN.push_back(p.normalized());
+      EN.push_back((p - centre).cwiseSign().normalized());
     }
-    const int m = static_cast<int>(std::ceil(1.0 / delta));
-    for (const auto& [a, b] : cube_edges()) {
-      const Eigen::Vector3d mid = 0.5 * (a + b);
-      Eigen::Vector3d nrm = mid;
-      for (int k = 0; k < 3; ++k)
-        if (std::abs(a[k] - b[k]) > 0) nrm[k] = 0;
+    for (const auto& [a, b] : box_edges(lo, hi)) {
+      const int axis = std::abs(a[0] - b[0]) > 0 ? 0 : (std::abs(a[1] - b[1]) > 0 ? 1 : 2);
+      Eigen::Vector3d nrm = (0.5 * (a + b) - centre).cwiseSign();
+      nrm[axis] = 0;
       nrm.normalize();
+      const int m = static_cast<int>(std::ceil((b[axis] - a[axis]) / delta));
       for (int i = 1; i < m; ++i) {
-        Eigen::Vector3d p = a;
-        const int axis = std::abs(a[0] - b[0]) > 0 ? 0 : (std::abs(a[1] - b[1]) > 0 ? 1 : 2);
-        p[axis] = -0.5 + static_cast<double>(i) / m;  // other coordinates stay exactly +-0.5
+        Eigen::Vector3d p = a;  // the other coordinates stay exactly on the box
+        p[axis] = a[axis] + (b[axis] - a[axis]) * static_cast<double>(i) / m;
         EP.push_back(p);
         EN.push_back(nrm);
       }
@@ -135,6 +145,13 @@ inline PointCloud cube_cloud(std::size_t n, std::uint64_t seed, double* delta_ou
   c.labels.assign(static_cast<std::size_t>(c.P.rows()), 0);
   for (Eigen::Index i = 0; i < ne; ++i) c.labels[static_cast<std::size_t>(s.P.rows() + i)] = 2;
   return c;
+}
+
+/// The cube [-0.5,0.5]^3 cloud.
+inline PointCloud cube_cloud(std::size_t n, std::uint64_t seed, double* delta_out = nullptr,
+                             bool with_edge_points = true) {
+  return box_cloud(Eigen::Vector3d::Constant(-0.5), Eigen::Vector3d::Constant(0.5), n, seed, delta_out,
+                   with_edge_points);
 }
 
 /// Faces of a cube reconstruction that do not lie in one face plane of [-0.5,0.5]^3 (their
