@@ -14,4 +14,6 @@ function(rfeps_add_test name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(gt)
 add_subdirectory(pipeline)
+add_subdirectory(config)
