@@ -56,7 +56,7 @@ void compact(std::vector<Face>& F, std::vector<char>& dead) {
 }
 
 /// Steps 1-2 of the method: returns true when anything was removed.
-bool remove_bad_faces(const Points& V, std::vector<Face>& F, RepairStats& st) {
+bool remove_bad_faces(const Points& V, std::vector<Face>& F, RepairStats& st, int& boundary_edges) {
   bool any = false;
   std::vector<char> dead(F.size(), 0);
   for (std::size_t i = 0; i < F.size(); ++i)
@@ -89,28 +89,41 @@ bool remove_bad_faces(const Points& V, std::vector<Face>& F, RepairStats& st) {
 
   for (;;) {
     bool changed = false;
-    // Edges with > 2 faces, or 2 faces in the same direction.
-    std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> edges;  // face, direction
-    edges.reserve(F.size() * 2);
+    // Edges with > 2 faces, or 2 faces in the same direction (sorted half-edge list).
+    struct HalfEdge {
+      std::uint64_t key;
+      int face;
+      int dir;
+      bool operator<(const HalfEdge& o) const { return key < o.key || (key == o.key && face < o.face); }
+    };
+    std::vector<HalfEdge> he;
+    he.reserve(F.size() * 3);
     for (std::size_t i = 0; i < F.size(); ++i)
       for (int c = 0; c < 3; ++c) {
         const int a = F[i][static_cast<std::size_t>(c)], b = F[i][static_cast<std::size_t>((c + 1) % 3)];
-        edges[edge_key(a, b)].emplace_back(static_cast<int>(i), a < b ? 1 : -1);
+        he.push_back({edge_key(a, b), static_cast<int>(i), a < b ? 1 : -1});
       }
-    for (const auto& [key, list] : edges) {
-      if (list.size() > 2) {
-        for (const auto& [f, d] : list)
-          if (!dead[static_cast<std::size_t>(f)]) {
-            dead[static_cast<std::size_t>(f)] = 1;
+    std::sort(he.begin(), he.end());
+    boundary_edges = 0;
+    for (std::size_t i = 0; i < he.size();) {
+      std::size_t j = i + 1;
+      while (j < he.size() && he[j].key == he[i].key) ++j;
+      const std::size_t count = j - i;
+      if (count == 1) ++boundary_edges;
+      if (count > 2) {
+        for (std::size_t k = i; k < j; ++k)
+          if (!dead[static_cast<std::size_t>(he[k].face)]) {
+            dead[static_cast<std::size_t>(he[k].face)] = 1;
             ++st.nonmanifold_edge_faces_removed;
           }
-      } else if (list.size() == 2 && list[0].second == list[1].second) {
-        for (const auto& [f, d] : list)
-          if (!dead[static_cast<std::size_t>(f)]) {
-            dead[static_cast<std::size_t>(f)] = 1;
+      } else if (count == 2 && he[i].dir == he[i + 1].dir) {
+        for (std::size_t k = i; k < j; ++k)
+          if (!dead[static_cast<std::size_t>(he[k].face)]) {
+            dead[static_cast<std::size_t>(he[k].face)] = 1;
             ++st.inconsistent_faces_removed;
           }
       }
+      i = j;
     }
     if (std::find(dead.begin(), dead.end(), 1) != dead.end()) {
       compact(F, dead);
@@ -118,11 +131,23 @@ bool remove_bad_faces(const Points& V, std::vector<Face>& F, RepairStats& st) {
     }
     // Non-manifold vertices: the link (opposite edges of the incident faces) must be connected.
     if (!changed) {
-      std::unordered_map<int, std::vector<int>> inc;
-      for (std::size_t i = 0; i < F.size(); ++i)
-        for (int c = 0; c < 3; ++c) inc[F[i][static_cast<std::size_t>(c)]].push_back(static_cast<int>(i));
+      int nv = 0;
+      for (const auto& f : F) nv = std::max({nv, f[0] + 1, f[1] + 1, f[2] + 1});
+      std::vector<int> start(static_cast<std::size_t>(nv) + 1, 0), inc(F.size() * 3);
+      for (const auto& f : F)
+        for (int v : f) ++start[static_cast<std::size_t>(v) + 1];
+      for (int v = 0; v < nv; ++v) start[static_cast<std::size_t>(v) + 1] += start[static_cast<std::size_t>(v)];
+      {
+        std::vector<int> fill(start.begin(), start.end() - 1);
+        for (std::size_t i = 0; i < F.size(); ++i)
+          for (int v : F[i]) inc[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(i);
+      }
       std::vector<int> local, parent;
-      for (const auto& [v, faces] : inc) {
+      for (int v = 0; v < nv; ++v) {
+        const auto faces_begin = inc.begin() + start[static_cast<std::size_t>(v)];
+        const auto faces_end = inc.begin() + start[static_cast<std::size_t>(v) + 1];
+        if (faces_begin == faces_end) continue;
+        const std::vector<int> faces(faces_begin, faces_end);
         local.clear();
         for (int f : faces)
           for (int c = 0; c < 3; ++c)
@@ -290,10 +315,13 @@ RepairStats repair_mesh(TriangleMesh& mesh, const RepairParams& params) {
             mesh.F(static_cast<Eigen::Index>(i), 2)};
   for (int round = 0; round < params.max_rounds; ++round) {
     st.rounds = round + 1;
-    const bool removed = remove_bad_faces(mesh.V, F, st);
+    int boundary = 0;
+    const bool removed = remove_bad_faces(mesh.V, F, st, boundary);
+    const std::size_t before = F.size();
     remove_small_components(F, params.min_component_fraction, st);
     int loops = 0;
-    if (params.fill_holes) loops = fill_holes(mesh.V, F, st);
+    // Surface_mesh is only built when there is a boundary to fill (the common case has none).
+    if (params.fill_holes && (boundary > 0 || F.size() != before)) loops = fill_holes(mesh.V, F, st);
     if (!removed && loops == 0) break;
     if (!params.fill_holes) break;
   }
