@@ -70,6 +70,7 @@ nlohmann::json stats_json(const pipeline::ReconstructionResult& r, const pipelin
         {"hidden_points", d.hidden_points}}},
       {"repair",
        {{"changes", s.changes()},
+        {"degenerate_faces_flipped", s.degenerate_faces_flipped},
         {"degenerate_faces_removed", s.degenerate_faces_removed},
         {"duplicate_faces_removed", s.duplicate_faces_removed},
         {"nonmanifold_edge_faces_removed", s.nonmanifold_edge_faces_removed},

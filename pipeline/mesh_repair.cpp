@@ -55,6 +55,74 @@ void compact(std::vector<Face>& F, std::vector<char>& dead) {
   dead.assign(k, 0);
 }
 
+/// Step 0: a face whose three (distinct) vertices are exactly collinear, b strictly between a and
+/// c, is removed together with the face (a, c, d) across its longest edge, which is replaced by
+/// (a, b, d) and (b, c, d): the surface stays closed and manifold, no vertex moves, and the
+/// zero-area sliver disappears. Skipped when (b, d) is already an edge or the orientation around
+/// (a, c) is not consistent; such faces are then removed by step 1.
+void flip_degenerate_faces(const Points& V, std::vector<Face>& F, RepairStats& st) {
+  std::vector<std::size_t> bad;
+  for (std::size_t i = 0; i < F.size(); ++i) {
+    const Face& f = F[i];
+    if (f[0] != f[1] && f[1] != f[2] && f[0] != f[2] && degenerate(V, f)) bad.push_back(i);
+  }
+  if (bad.empty()) return;
+  std::unordered_map<std::uint64_t, std::vector<int>> edge_faces;
+  edge_faces.reserve(F.size() * 3);
+  for (std::size_t i = 0; i < F.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      edge_faces[edge_key(F[i][static_cast<std::size_t>(c)], F[i][static_cast<std::size_t>((c + 1) % 3)])].push_back(static_cast<int>(i));
+  auto unlink = [&](int fi) {
+    for (int c = 0; c < 3; ++c) {
+      auto& l = edge_faces[edge_key(F[static_cast<std::size_t>(fi)][static_cast<std::size_t>(c)],
+                                    F[static_cast<std::size_t>(fi)][static_cast<std::size_t>((c + 1) % 3)])];
+      l.erase(std::remove(l.begin(), l.end(), fi), l.end());
+    }
+  };
+  auto link = [&](int fi) {
+    for (int c = 0; c < 3; ++c)
+      edge_faces[edge_key(F[static_cast<std::size_t>(fi)][static_cast<std::size_t>(c)],
+                          F[static_cast<std::size_t>(fi)][static_cast<std::size_t>((c + 1) % 3)])].push_back(fi);
+  };
+  for (std::size_t bi : bad) {
+    const Face f = F[bi];
+    if (!degenerate(V, f)) continue;  // changed by an earlier flip
+    // Rotate so that the middle vertex b comes second: (a, b, c) with edge c->a the longest.
+    int m = 0;
+    double best = -1;
+    for (int k = 0; k < 3; ++k) {
+      const double l = (V.row(f[static_cast<std::size_t>((k + 2) % 3)]) - V.row(f[static_cast<std::size_t>(k)])).squaredNorm();
+      if (l > best) {  // edge from f[k+2] to f[k], opposite f[k+1]
+        best = l;
+        m = k;
+      }
+    }
+    const int a = f[static_cast<std::size_t>(m)], b = f[static_cast<std::size_t>((m + 1) % 3)],
+              c = f[static_cast<std::size_t>((m + 2) % 3)];
+    const auto& across = edge_faces[edge_key(a, c)];
+    if (across.size() != 2) continue;
+    const int other = across[0] == static_cast<int>(bi) ? across[1] : across[0];
+    const Face g = F[static_cast<std::size_t>(other)];
+    int d = -1;
+    for (int k = 0; k < 3; ++k)  // g must traverse a -> c (opposite to c -> a in f)
+      if (g[static_cast<std::size_t>(k)] == a && g[static_cast<std::size_t>((k + 1) % 3)] == c) d = g[static_cast<std::size_t>((k + 2) % 3)];
+    if (d < 0 || d == b) continue;
+    {
+      auto it = edge_faces.find(edge_key(b, d));
+      if (it != edge_faces.end() && !it->second.empty()) continue;
+    }
+    const Face n1 = {a, b, d}, n2 = {b, c, d};
+    if (degenerate(V, n1) || degenerate(V, n2)) continue;
+    unlink(static_cast<int>(bi));
+    unlink(other);
+    F[bi] = n1;
+    F[static_cast<std::size_t>(other)] = n2;
+    link(static_cast<int>(bi));
+    link(other);
+    ++st.degenerate_faces_flipped;
+  }
+}
+
 /// Steps 1-2 of the method: returns true when anything was removed.
 bool remove_bad_faces(const Points& V, std::vector<Face>& F, RepairStats& st, int& boundary_edges) {
   bool any = false;
@@ -315,6 +383,7 @@ RepairStats repair_mesh(TriangleMesh& mesh, const RepairParams& params) {
             mesh.F(static_cast<Eigen::Index>(i), 2)};
   for (int round = 0; round < params.max_rounds; ++round) {
     st.rounds = round + 1;
+    flip_degenerate_faces(mesh.V, F, st);
     int boundary = 0;
     const bool removed = remove_bad_faces(mesh.V, F, st, boundary);
     const std::size_t before = F.size();

@@ -5,7 +5,10 @@
 /// Where the dual of the restricted power diagram is not a closed 2-manifold (a dual edge crossing
 /// the base surface several times, power cells that are not disks, thin parts, slivers), the
 /// offending faces are removed and the resulting holes filled:
-///  1. remove degenerate faces (repeated vertex, exactly collinear vertices) and duplicated faces;
+///  0. a face with exactly collinear vertices (a zero-area sliver; e.g. three edge points on one
+///     straight feature line, after unprojection) is flipped away: it and the face across its
+///     longest edge (a,c,d) become (a,b,d), (b,c,d) — closed, manifold, no vertex moved;
+///  1. remove the remaining degenerate faces (repeated vertex, exactly collinear vertices) and duplicated faces;
 ///  2. remove every face around an edge with more than two faces, or with two faces traversing it
 ///     in the same direction; remove every face around a non-manifold vertex; repeat until none;
 ///  3. remove components with fewer faces than a fraction of the largest one;
@@ -34,6 +37,7 @@ struct RepairParams {
 
 /// What the repair did.
 struct RepairStats {
+  int degenerate_faces_flipped = 0;        ///< collinear faces removed by the flip of step 0
   int degenerate_faces_removed = 0;        ///< repeated-index or collinear faces
   int duplicate_faces_removed = 0;         ///< faces with the vertex set of another face
   int nonmanifold_edge_faces_removed = 0;  ///< faces around edges with > 2 faces
@@ -48,7 +52,7 @@ struct RepairStats {
   int rounds = 0;                          ///< remove/fill rounds run
   /// Number of faces removed or added in total (0 = the dual was already valid).
   int changes() const {
-    return degenerate_faces_removed + duplicate_faces_removed + nonmanifold_edge_faces_removed +
+    return degenerate_faces_flipped + degenerate_faces_removed + duplicate_faces_removed + nonmanifold_edge_faces_removed +
            inconsistent_faces_removed + nonmanifold_vertex_faces_removed +
            small_component_faces_removed + hole_faces_added + components_flipped;
   }

@@ -154,3 +154,31 @@ TEST(MeshRepair, RejectsBadParams) {
   p.min_component_fraction = 1.5;
   EXPECT_THROW(repair_mesh(m, p), InvalidInputError);
 }
+
+TEST(MeshRepair, FlipsAwayACollinearSliver) {
+  // A tetrahedron-like closed surface where one face (0, 4, 1) is a zero-area sliver: vertex 4
+  // lies exactly on edge (0, 1). Faces: sliver + the face across its long edge (1 -> 0 ...).
+  TriangleMesh m;
+  m.V.resize(5, 3);
+  m.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0.5, 0, 0;
+  // Closed surface: the tetra (0,1,2,3) with edge (0,1) split by vertex 4 on the side of face
+  // (0,1,3) only, leaving the sliver (0,4,1) against face (0,2,1)... built consistently:
+  m.F.resize(6, 3);
+  m.F << 0, 2, 1,   // bottom (z = 0), traverses 1 -> 0
+      0, 4, 3,      // front half 1 (y = 0)
+      4, 1, 3,      // front half 2
+      0, 3, 2,      // left
+      1, 2, 3,      // slanted
+      0, 1, 4;      // the sliver: traverses 0 -> 1 -> 4 -> 0
+  // Edges: (0,1): bottom 1->0, sliver 0->1 ✓; (1,4): sliver 1->4, front2 4->1 ✓; (4,0): sliver 4->0, front1 0->4 ✓.
+  MeshCheck before = check_mesh(m);
+  ASSERT_TRUE(before.closed() && before.manifold() && before.oriented());
+  ASSERT_EQ(before.degenerate_faces, 1);
+  const RepairStats st = repair_mesh(m, RepairParams{});
+  const MeshCheck c = check_mesh(m);
+  EXPECT_EQ(st.degenerate_faces_flipped, 1);
+  EXPECT_EQ(st.degenerate_faces_removed, 0);
+  EXPECT_TRUE(c.valid());
+  EXPECT_EQ(m.F.rows(), 6);
+  EXPECT_EQ(c.genus, 0);
+}

@@ -10,7 +10,14 @@ using namespace rfeps::pipeline;
 TEST(ReconstructLong, CleanCube50K) {
   const PointCloud c = test::cube_cloud(50000, 21);
   const ReconstructionResult r = reconstruct(c, ReconstructionParams{});
-  EXPECT_TRUE(r.valid);
+  EXPECT_TRUE(r.valid) << "boundary " << r.check.boundary_edges << " nm-edges " << r.check.nonmanifold_edges
+                       << " nm-vertices " << r.check.nonmanifold_vertices << " inconsistent "
+                       << r.check.inconsistent_edges << " degenerate " << r.check.degenerate_faces << " dup "
+                       << r.check.duplicate_faces << " volume " << r.check.volume << " | repair changes "
+                       << r.repair.changes() << " holes " << r.repair.holes_filled << " unfilled "
+                       << r.repair.holes_unfilled << " rounds " << r.repair.rounds << " degenerate removed "
+                       << r.repair.degenerate_faces_removed << " multi-hit " << r.dual_stats.multi_hit_facets
+                       << " unoriented " << r.dual_stats.unoriented_facets;
   EXPECT_EQ(r.check.genus, 0);
   EXPECT_EQ(r.check.components, 1);
   EXPECT_EQ(test::straddling_faces(r.mesh), 0);
