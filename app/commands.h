@@ -21,5 +21,6 @@ Command add_sample_command(CLI::App& app);
 Command add_eval_command(CLI::App& app);
 Command add_batch_command(CLI::App& app);
 Command add_report_command(CLI::App& app);
+Command add_reconstruct_command(CLI::App& app);
 
 }  // namespace rfeps::app

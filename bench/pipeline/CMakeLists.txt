@@ -4,3 +4,6 @@ target_link_libraries(bench_consolidation PRIVATE rfeps::pipeline rfeps::gt benc
 # Accuracy/timing table of the consolidation on analytic shapes (not a benchmark harness).
 add_executable(consolidation_figures consolidation_figures.cpp)
 target_link_libraries(consolidation_figures PRIVATE rfeps::config rfeps::pipeline rfeps::gt)
+
+add_executable(bench_reconstruction bench_reconstruction.cpp)
+target_link_libraries(bench_reconstruction PRIVATE rfeps::pipeline rfeps::gt rfeps::core benchmark::benchmark benchmark::benchmark_main)

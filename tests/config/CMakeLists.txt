@@ -1,3 +1,3 @@
 rfeps_add_test(test_config
-  SOURCES test_consolidation_json.cpp
+  SOURCES test_consolidation_json.cpp test_reconstruction_json.cpp
   LIBS rfeps::config)

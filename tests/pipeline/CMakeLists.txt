@@ -5,3 +5,10 @@ rfeps_add_test(test_pipeline_long
   SOURCES test_consolidate_long.cpp
   LIBS rfeps::pipeline rfeps::gt
   LABELS long)
+rfeps_add_test(test_reconstruct
+  SOURCES test_mesh_check.cpp test_reconstruct.cpp
+  LIBS rfeps::pipeline rfeps::gt rfeps::core)
+rfeps_add_test(test_reconstruct_long
+  SOURCES test_reconstruct_long.cpp
+  LIBS rfeps::pipeline rfeps::gt rfeps::core
+  LABELS long)
