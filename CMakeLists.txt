@@ -61,10 +61,6 @@ add_subdirectory(config)    # rfeps::config    JSON <-> Params (one place)
 add_subdirectory(batch)     # rfeps::batch     manifests, experiments, resumable batch runner, reports
 add_subdirectory(app)       # rfeps            the command-line front end
 
-if(RFEPS_BUILD_BENCH)
-  add_subdirectory(bench)
-endif()
-
 if(RFEPS_BUILD_TESTS)
   enable_testing()
   include(GoogleTest)
