@@ -55,6 +55,8 @@ target_include_directories(rfeps_options INTERFACE ${PROJECT_SOURCE_DIR})
 # Modules
 add_subdirectory(core)      # rfeps::core      types, kd-tree, spacing, normalization, I/O
 add_subdirectory(gt)        # rfeps::gt        built-in CAD shapes, feature curves, sampling, noise
+add_subdirectory(baselines) # rfeps::baselines competitor methods (EAR, RIMLS, greedy Delaunay)
+add_subdirectory(config)    # rfeps::config    JSON <-> Params
 add_subdirectory(app)       # rfeps            the command-line front end
 # (modules are added here as they land: eval, pipeline, config, batch)
 

@@ -15,3 +15,4 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(gt)
+add_subdirectory(baselines)
