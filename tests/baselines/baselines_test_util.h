@@ -9,6 +9,7 @@
 #include "gt/shapes.h"
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
@@ -89,6 +90,26 @@ inline double mesh_chamfer(const TriangleMesh& mesh, const std::string& shape, s
 // for a Poisson process of density rho in the plane E[d_NN^2] = 1 / (pi rho), in each direction.
 inline double sampling_chamfer(double area, std::size_t n) {
   return 2.0 * area / (M_PI * double(n));
+}
+
+// Fraction of the area of `m`, projected onto the reference normal (the mean of the reference
+// normals `N` of each face's three vertices; rows of N belong to the rows of m.V), that faces the
+// same way as the reference. Faces standing on edge to the surface (zig-zags of a noisy
+// interpolant) weigh little. For an open mesh (where the signed volume means nothing) this
+// measures outward orientation.
+inline double oriented_area_fraction(const TriangleMesh& m, const Points& N) {
+  double agree = 0, total = 0;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+    const Eigen::Vector3d A = m.V.row(m.F(f, 0)).transpose(), B = m.V.row(m.F(f, 1)).transpose(),
+                          C = m.V.row(m.F(f, 2)).transpose();
+    const Eigen::Vector3d n2a = (B - A).cross(C - A);
+    const Eigen::Vector3d ref = (N.row(m.F(f, 0)) + N.row(m.F(f, 1)) + N.row(m.F(f, 2))).transpose();
+    if (!(ref.norm() > 0)) continue;
+    const double projected = n2a.dot(ref.normalized());
+    total += std::abs(projected);
+    if (projected > 0) agree += projected;
+  }
+  return total > 0 ? agree / total : 0;
 }
 
 }  // namespace rfeps::baselines::testing

@@ -1,4 +1,5 @@
 #include "baselines/advancing_front.h"
+#include "baselines/normals.h"
 
 #include "baselines_test_util.h"
 #include "core/errors.h"
@@ -44,13 +45,19 @@ TEST_P(GdOnShape, CleanInputOrientedAndClose) {
 
 INSTANTIATE_TEST_SUITE_P(Shapes, GdOnShape, ::testing::Values("cube", "sphere", "cylinder"));
 
-// 0.5% noise: the (famously noise-sensitive) interpolant still comes out oriented outward.
+// 0.5% noise with estimated normals (PCA + MST): the noise-sensitive interpolant has holes, so
+// its signed volume means little; instead most of its projected area must face the same way as
+// the exact normals. The interpolant folds back and forth over the noise, and a consistently
+// oriented fold faces backwards: measured 12.5% of the projected area here, with estimated and
+// with exact normals alike. A flipped patch would drop the fraction towards 0.13, so >= 0.75.
 TEST(Gd, NoisyInputOrientedOutward) {
-  const PointCloud in = sampled("sphere", 6000, 0.005, 33);
+  PointCloud in = sampled("sphere", 6000, 0.005, 33);
+  const Points gt_normals = in.N;
+  in.N = estimate_oriented_normals(in.P).N;
   const AdvancingFrontResult r = advancing_front_reconstruct(in);
   const gt::MeshReport rep = gt::check_mesh(r.mesh);
   EXPECT_GT(r.mesh.F.rows(), 6000);
-  EXPECT_GT(rep.signed_volume, 0);
+  EXPECT_GE(testing::oriented_area_fraction(r.mesh, gt_normals), 0.75);
   std::cout << "[gd] noisy sphere: boundary edges " << rep.boundary_edges << ", components "
             << rep.components << "\n";
 }
