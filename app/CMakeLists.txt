@@ -7,5 +7,7 @@ add_executable(rfeps
   cmd_report.cpp
   cmd_reconstruct.cpp
   batch_executor.cpp
+  pipeline_run.cpp
+  cmd_run.cpp
 )
-target_link_libraries(rfeps PRIVATE rfeps::batch rfeps::eval rfeps::config rfeps::pipeline rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(rfeps PRIVATE rfeps::batch rfeps::baselines_registry rfeps::eval rfeps::config rfeps::pipeline rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)

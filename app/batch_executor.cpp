@@ -1,5 +1,7 @@
 #include "app/batch_executor.h"
 
+#include "app/pipeline_run.h"
+#include "config/pipeline_config.h"
 #include "core/errors.h"
 #include "core/io.h"
 #include "core/stopwatch.h"
@@ -71,14 +73,18 @@ json execute_case(const batch::Case& c, const std::string& case_dir) {
   r["seeds"] = {{"sample", sample_seed(c.seed)}, {"noise", noise_seed(c.seed)}};
   r["times"] = {{"input_s", in.seconds}};
   r["stages"] = json::array({"input"});
-  // WIRE (lead): with the pipeline config c.config ("consolidation", "reconstruction") and the
-  // method names c.method.consolidation ("rfeps" | "none") / c.method.reconstruction
-  // ("rpd" | "rvd" | "spr"):
-  //   consolidated = consolidate(in.cloud, params)    -> consolidated.ply, times.consolidation_s
-  //   mesh, lines  = reconstruct(consolidated, params) -> mesh.ply, feature_lines.obj, times.reconstruction_s
-  //   report       = evaluate(in.gt_mesh, in.gt_features, mesh, consolidated, c.config["evaluation"])
-  //   r.merge_patch({metrics, ceiling, settings, mesh_health}) (only when in.has_ground_truth)
-  // then append the stage names to r["stages"] and bump kExecutorVersion.
+  // The pipeline and the evaluation: the case's resolved config (sections consolidation,
+  // reconstruction, evaluation) plus its methods.
+  nlohmann::json cfg_json = c.config.is_object() ? c.config : json::object();
+  cfg_json["methods"] = {{"consolidation", c.method.consolidation}, {"reconstruction", c.method.reconstruction}};
+  const config::PipelineConfig cfg = config::pipeline_config_from_json(cfg_json, "case " + c.id);
+  GroundTruthRef gt{&in.gt_mesh, &in.gt_features, "", in.feature_source};
+  if (c.model.kind == batch::ModelSpec::Kind::Mesh) gt.mesh_file = c.model.path;
+  json p = run_pipeline(in.cloud, cfg, in.has_ground_truth ? &gt : nullptr, case_dir);
+  p["times"]["input_s"] = in.seconds;
+  r.merge_patch(p);
+  r["stages"] = json::array({"input", "consolidation", "reconstruction"});
+  if (in.has_ground_truth) r["stages"].push_back("evaluation");
   return r;
 }
 

@@ -22,5 +22,6 @@ Command add_eval_command(CLI::App& app);
 Command add_batch_command(CLI::App& app);
 Command add_report_command(CLI::App& app);
 Command add_reconstruct_command(CLI::App& app);
+Command add_run_command(CLI::App& app);
 
 }  // namespace rfeps::app

@@ -15,12 +15,12 @@ namespace rfeps::batch {
 inline const std::vector<std::pair<std::string, std::string>>& parameter_paths() {
   static const std::vector<std::pair<std::string, std::string>> table = {
       {"xi", "consolidation.denoise.xi"},                 // xi, eq:denoise_init (default 0.1)
-      {"r", "consolidation.radius"},                      // r in units of delta (default 2)
+      {"r", "consolidation.neighbourhood.radius"},                      // r in units of delta (default 2)
       {"mu", "consolidation.edge_points.mu"},             // mu, equa:6 (default 0.01)
-      {"edge_zone_solver", "consolidation.edge_zone.solver"},  // "transport" (eq:edge_zone) | "kmeans"
-      {"normal_flip_fraction", "consolidation.perturb_normals.flip_fraction"},  // sec:limitation
-      {"normal_noise_tau", "consolidation.perturb_normals.noise_tau"},          // sec:limitation
-      {"rpd_edge_weight", "reconstruction.rpd.edge_weight"},  // 8 delta^2 (Sec. 3.4), units delta^2
+      {"edge_zone_solver", "consolidation.edge_zone.method"},  // "transport" (eq:edge_zone) | "kmeans"
+      {"normal_flip_fraction", "consolidation.perturbation.flip_fraction"},  // sec:limitation
+      {"normal_noise_tau", "consolidation.perturbation.tau"},          // sec:limitation
+      {"rpd_edge_weight", "reconstruction.power_diagram.edge_weight"},  // 8 delta^2 (Sec. 3.4), units delta^2
   };
   return table;
 }

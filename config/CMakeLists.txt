@@ -3,6 +3,8 @@ add_library(rfeps_config
   consolidation_json.cpp
   reconstruction_json.cpp
   baselines_json.cpp
+  evaluation_json.cpp
+  pipeline_config.cpp
 )
 add_library(rfeps::config ALIAS rfeps_config)
-target_link_libraries(rfeps_config PUBLIC rfeps::pipeline rfeps::baselines rfeps::core nlohmann_json::nlohmann_json)
+target_link_libraries(rfeps_config PUBLIC rfeps::pipeline rfeps::eval rfeps::baselines rfeps::core nlohmann_json::nlohmann_json)

@@ -60,7 +60,18 @@ TEST_F(Executor, BuiltinShapeSamplesWithTheSeedsOfRfepsSample) {
   EXPECT_DOUBLE_EQ(r["ground_truth"]["feature_length"].get<double>(), 12.0);
   EXPECT_EQ(r["seeds"]["sample"], 7);
   EXPECT_EQ(r["seeds"]["noise"], 7 ^ 0x6e6f697365ULL);
-  EXPECT_FALSE(r.contains("metrics"));  // no evaluation wired in yet: no numbers made up
+  // The pipeline ran and was evaluated against the cube: outputs exist, metrics are plausible
+  // (2000 points on a unit cube: spacing ~0.012 in the unit-diagonal frame, so CD is far below
+  // 1e-3 and above 0), and the mesh is closed.
+  for (const char* f : {"consolidated.ply", "mesh.ply", "feature_lines.obj"})
+    EXPECT_TRUE(fs::exists(path(std::string("case/") + f))) << f;
+  ASSERT_TRUE(r.contains("metrics"));
+  EXPECT_GT(r["metrics"]["cd"].get<double>(), 0.0);
+  EXPECT_LT(r["metrics"]["cd"].get<double>(), 1e-3);
+  EXPECT_GT(r["metrics"]["f1"].get<double>(), 0.0);
+  EXPECT_TRUE(r["mesh_health"]["closed"].get<bool>());
+  EXPECT_TRUE(r.contains("ceiling"));
+  EXPECT_GT(r["times"]["t1"].get<double>(), 0.0);
   const batch::Executor ex = make_case_executor();
   EXPECT_EQ(ex.version, kExecutorVersion);
 }
@@ -83,18 +94,20 @@ TEST_F(Executor, MeshFileWithAbcFeaturesOrDihedralFallback) {
 }
 
 TEST_F(Executor, RawCloudIsUsedAsIsWithNoiseRelativeToItsBox) {
+  // A raw scan: positions only (no normals, no ground truth), all of its points used.
   PointCloud c;
-  c.P.resize(4, 3);
-  c.P << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  c.P = gt::sample_surface(gt::make_shape("cube").mesh, 3000, 3).P;
   write_point_cloud(path("scan.ply"), c);
   const auto cs = cases(R"({"models": [{"name": "scan", "cloud": "scan.ply"}]})",
                         R"({"n_points": 100, "noise_levels": [0, 0.01]})");
   const json clean = execute_case(cs[0], path("case"));
-  EXPECT_EQ(clean["input"]["points"], 4);
+  EXPECT_EQ(clean["input"]["points"], 3000);
   EXPECT_FALSE(clean["ground_truth"]["available"].get<bool>());
   EXPECT_EQ((read_point_cloud(path("case/input.ply")).P - c.P).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_TRUE(fs::exists(path("case/mesh.ply")));
+  EXPECT_FALSE(clean.contains("metrics"));  // no ground truth: no numbers
   const json noisy = execute_case(cs[1], path("case"));
-  EXPECT_DOUBLE_EQ(noisy["input"]["noise_sigma"].get<double>(), 0.01 * std::sqrt(3.0));
+  EXPECT_DOUBLE_EQ(noisy["input"]["noise_sigma"].get<double>(), gt::noise_sigma(0.01, c.P));
   EXPECT_GT((read_point_cloud(path("case/input.ply")).P - c.P).cwiseAbs().maxCoeff(), 0.0);
 }
 

@@ -211,7 +211,7 @@ TEST_F(Expansion, CountOrderAndIds) {
 
 TEST_F(Expansion, RobustnessAddsAFolderAndPatchesLayerInOrder) {
   const Experiment x = parse(R"({"noise_levels": [0.005],
-      "base_config": {"consolidation": {"radius": 2.5, "denoise": {"xi": 0.2}}},
+      "base_config": {"consolidation": {"neighbourhood": {"radius": 2.5}, "denoise": {"xi": 0.2}}},
       "parameter_sets": [{"name": "r3", "set": {"r": 3}}],
       "robustness": [{"name": "tau", "sweep": {"param": "normal_noise_tau", "values": [5, 10, 20]}}],
       "evaluation": {"mode": "surface"}})");
@@ -219,7 +219,7 @@ TEST_F(Expansion, RobustnessAddsAFolderAndPatchesLayerInOrder) {
   ASSERT_EQ(cases.size(), 3u * 1u * 1u * 2u * 4u * 1u);
   EXPECT_EQ(cases[0].id, "a/noise0.005/seed1/default/none/rfeps+rpd");
   EXPECT_EQ(cases[7].id, "a/noise0.005/seed1/r3/tau=20/rfeps+rpd");
-  json expect = json::parse(R"({"consolidation": {"radius": 3, "denoise": {"xi": 0.2}}, "reconstruction": {},
+  json expect = json::parse(R"({"consolidation": {"neighbourhood": {"radius": 3}, "denoise": {"xi": 0.2}}, "reconstruction": {},
                                 "evaluation": {"mode": "surface"}})");
   expect = merge_patch(expect, path_patch(path_of("normal_noise_tau"), 20));
   EXPECT_EQ(cases[7].config, expect);

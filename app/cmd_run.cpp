@@ -1,0 +1,132 @@
+// `rfeps run --in CLOUD --out DIR [--config JSON]` and
+// `rfeps run --shape NAME --n N --noise LEVEL --seed S --out DIR [--config JSON]`:
+// consolidation (steps 1-5) + reconstruction (steps 6-7), and with a built-in shape (or --gt)
+// the evaluation against its ground truth, all written into DIR.
+#include "app/commands.h"
+#include "app/pipeline_run.h"
+#include "config/pipeline_config.h"
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/io.h"
+#include "eval/report.h"
+#include "gt/features.h"
+#include "gt/sampling.h"
+#include "gt/shapes.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace rfeps::app {
+
+namespace {
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(prec) << v;
+  return s.str();
+}
+
+void print_summary(const nlohmann::json& r, const std::string& dir) {
+  std::cout << "rfeps run -> " << dir << '\n';
+  const auto& t = r["times"];
+  std::cout << "  times (s):";
+  for (const char* k : {"t1", "t2", "t3", "t4", "t5", "spr", "rpd", "repair", "eval", "total"})
+    if (t.contains(k)) std::cout << ' ' << k << '=' << fmt(t[k].get<double>());
+  std::cout << '\n';
+  if (r.contains("consolidation") && r["consolidation"].contains("edge_points"))
+    std::cout << "  consolidation: " << r["consolidation"]["input_points"] << " points, "
+              << r["consolidation"]["edge_zone_points"] << " in the edge zone, "
+              << r["consolidation"]["edge_points"] << " edge points added\n";
+  if (r.contains("reconstruction") && r["reconstruction"].contains("valid"))
+    std::cout << "  mesh: " << (r["reconstruction"]["valid"].get<bool>() ? "closed 2-manifold, outward" : "NOT a valid closed 2-manifold")
+              << ", " << r["reconstruction"]["feature_lines"] << " feature lines\n";
+  if (r.contains("metrics")) {
+    const auto& m = r["metrics"];
+    auto g = [&](const nlohmann::json& o, const char* k, double scale) {
+      return o.contains(k) && o[k].is_number() ? fmt(o[k].get<double>() * scale) : std::string("-");
+    };
+    std::cout << "  metrics (unit-diagonal GT, " << r["settings"].value("n_samples", 0) << " samples, "
+              << r["settings"].value("mode", std::string("samples")) << " mode): CD x1e4 " << g(m, "cd", 1e4)
+              << ", F1 " << g(m, "f1", 1) << ", NC " << g(m, "nc", 1) << ", ECD x1e2 " << g(m, "ecd", 1e2)
+              << ", EF1 " << g(m, "ef1", 1) << ", OCD x1e4 " << g(m, "ocd", 1e4) << ", OECD x1e4 " << g(m, "oecd", 1e4) << '\n';
+    if (r.contains("ceiling")) {
+      const auto& c = r["ceiling"];
+      std::cout << "  ceiling (GT vs GT resampled): CD x1e4 " << g(c, "cd", 1e4) << ", F1 " << g(c, "f1", 1)
+                << ", NC " << g(c, "nc", 1) << ", ECD x1e2 " << g(c, "ecd", 1e2) << ", EF1 " << g(c, "ef1", 1) << '\n';
+    }
+  }
+}
+
+}  // namespace
+
+Command add_run_command(CLI::App& app) {
+  struct Opts {
+    std::string in, out, config, shape, gt;
+    std::size_t n = 50000;
+    double noise = 0.0;
+    std::uint64_t seed = 1;
+  };
+  auto o = std::make_shared<Opts>();
+  CLI::App* sub = app.add_subcommand(
+      "run", "Consolidate + reconstruct end to end (and evaluate against a ground truth when there is one)");
+  auto* in_opt = sub->add_option("--in", o->in, "Input point cloud (.ply/.xyz/.xyzn/.pwn)");
+  auto* shape_opt = sub->add_option("--shape", o->shape, "Start from a built-in model instead (see `rfeps shapes --list`)");
+  in_opt->excludes(shape_opt);
+  sub->add_option("--gt", o->gt, "Ground-truth mesh for the evaluation of an --in cloud")->excludes(shape_opt);
+  sub->add_option("--n", o->n, "With --shape: number of samples")->capture_default_str()->check(CLI::Range(std::size_t(10), std::size_t(1) << 31));
+  sub->add_option("--noise", o->noise, "With --shape: Gaussian noise sigma as a fraction of the bbox diagonal")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--seed", o->seed, "With --shape: sampling and noise seed")->capture_default_str();
+  sub->add_option("--config", o->config, "Pipeline config JSON (configs/paper_defaults.json has every key)");
+  sub->add_option("--out", o->out, "Output folder")->required();
+  return {sub, [o] {
+            namespace fs = std::filesystem;
+            if (o->in.empty() && o->shape.empty()) throw InvalidInputError("run: give --in CLOUD or --shape NAME");
+            const config::PipelineConfig cfg = o->config.empty() ? config::PipelineConfig{} : config::read_pipeline_config(o->config);
+            std::error_code ec;
+            fs::create_directories(o->out, ec);
+            if (ec) throw IoError(o->out + ": cannot create folder: " + ec.message());
+
+            PointCloud input;
+            TriangleMesh gt_mesh;
+            FeatureCurves gt_features;
+            GroundTruthRef gt;
+            nlohmann::json source;
+            if (!o->shape.empty()) {
+              gt::ShapeModel m = gt::make_shape(o->shape);
+              gt_mesh = std::move(m.mesh);
+              gt_features = std::move(m.features);
+              gt::SurfaceSamples s = gt::sample_surface(gt_mesh, o->n, o->seed);
+              const double sigma = gt::noise_sigma(o->noise, gt_mesh.V);
+              if (sigma > 0) gt::add_gaussian_noise(s.P, sigma, o->seed ^ 0x6e6f697365ULL);  // as `rfeps sample`
+              input.P = std::move(s.P);
+              input.N = std::move(s.N);
+              write_mesh((fs::path(o->out) / "gt.ply").string(), gt_mesh);
+              write_feature_curves((fs::path(o->out) / "gt_features.obj").string(), gt_features);
+              gt = {&gt_mesh, &gt_features, (fs::path(o->out) / "gt.ply").string(), "builtin"};
+              source = {{"shape", o->shape}, {"n", o->n}, {"noise_level", o->noise}, {"noise_sigma", sigma}, {"seed", o->seed}};
+            } else {
+              input = read_point_cloud(o->in);
+              source = {{"file", o->in}, {"points", input.size()}};
+              if (!o->gt.empty()) {
+                gt::GroundTruth g = gt::load_ground_truth(o->gt);
+                gt_mesh = std::move(g.mesh);
+                gt_features = std::move(g.features);
+                gt = {&gt_mesh, &gt_features, o->gt, g.feature_source};
+              }
+            }
+            write_point_cloud((fs::path(o->out) / "input.ply").string(), input);
+            nlohmann::json report = run_pipeline(input, cfg, gt.mesh ? &gt : nullptr, o->out);
+            report["input"] = source;
+            report["config"] = config::pipeline_config_to_json(cfg);
+            write_text_atomic((fs::path(o->out) / "report.json").string(), report.dump(2) + "\n");
+            print_summary(report, o->out);
+          }};
+}
+
+}  // namespace rfeps::app

@@ -1,0 +1,121 @@
+#include "app/pipeline_run.h"
+
+#include "baselines/normals.h"
+#include "baselines/registry.h"
+#include "core/errors.h"
+#include "core/io.h"
+#include "core/stopwatch.h"
+#include "eval/report.h"
+#include "pipeline/base_surface.h"
+#include "pipeline/consolidate.h"
+#include "pipeline/reconstruct.h"
+
+#include <filesystem>
+
+namespace rfeps::app {
+
+using nlohmann::json;
+
+namespace {
+
+/// Normals for methods that need them and inputs without: PCA + consistent orientation, as the
+/// paper does for the methods it compares against.
+void ensure_normals(PointCloud& cloud, json& out) {
+  if (cloud.has_normals()) return;
+  const baselines::NormalResult n = baselines::estimate_oriented_normals(cloud.P);
+  cloud.N = n.N;
+  out["times"]["normals"] = n.seconds;
+}
+
+}  // namespace
+
+json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, const GroundTruthRef* gt,
+                  const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  const Stopwatch total;
+  json out;
+  out["methods"] = {{"consolidation", cfg.consolidation_method}, {"reconstruction", cfg.reconstruction_method}};
+  out["times"] = json::object();
+  const baselines::MethodRegistry registry = baselines::MethodRegistry::with_baselines();
+
+  // --- consolidation
+  PointCloud consolidated;
+  const std::string& cm = cfg.consolidation_method;
+  if (cm == "rfeps") {
+    const pipeline::ConsolidationResult r = pipeline::consolidate(input, cfg.consolidation);
+    consolidated = r.cloud;
+    out["times"].update({{"t0", r.times.t0}, {"t1", r.times.t1}, {"t2", r.times.t2}, {"t3", r.times.t3},
+                         {"t4", r.times.t4}, {"t5", r.times.t5}, {"consolidation", r.times.total()}});
+    out["consolidation"] = {{"input_points", r.input_points}, {"edge_zone_points", r.edge_zone_points},
+                            {"thin_rejected", r.thin_rejected}, {"edge_points", r.edge_points},
+                            {"delta", r.delta}, {"radius", r.radius}, {"components", r.components}};
+  } else {
+    // The paper gives every method the same information: positions only. Input normals (the
+    // exact sample normals of synthetic runs) are dropped; methods that need normals get PCA +
+    // consistent orientation (ensure_normals below), as the paper does for its comparisons.
+    PointCloud in;
+    in.P = input.P;
+    const Stopwatch sw;
+    if (cm == "none") {
+      consolidated = std::move(in);
+    } else {
+      consolidated = registry.consolidation(cm, cfg.consolidation_method_params, "methods.consolidation")(in).cloud;
+    }
+    out["times"]["consolidation"] = sw.seconds();
+    out["consolidation"] = {{"input_points", input.size()}, {"output_points", consolidated.size()}};
+  }
+  ensure_normals(consolidated, out);
+  write_point_cloud((fs::path(out_dir) / "consolidated.ply").string(), consolidated);
+
+  // --- reconstruction
+  TriangleMesh mesh;
+  const std::string& rm = cfg.reconstruction_method;
+  if (rm == "rpd" || rm == "rvd") {
+    pipeline::ReconstructionParams rp = cfg.reconstruction;
+    if (rm == "rvd") rp.power.edge_weight = rp.power.other_weight = 0;  // the paper's RVD ablation
+    pipeline::ReconstructionResult r = pipeline::reconstruct(consolidated, rp);
+    mesh = std::move(r.mesh);
+    write_feature_curves((fs::path(out_dir) / "feature_lines.obj").string(), r.features);
+    out["times"].update({{"spr", r.spr_seconds}, {"rpd", r.rpd_seconds}, {"repair", r.repair_seconds},
+                         {"feature_lines", r.feature_seconds}, {"reconstruction", r.total_seconds}});
+    out["reconstruction"] = {{"valid", r.valid}, {"faces_changed_by_repair", r.repair.changes()},
+                             {"holes_unfilled", r.repair.holes_unfilled}, {"feature_lines", r.features.size()},
+                             {"delta", r.delta}};
+  } else if (rm == "spr") {
+    double delta = cfg.reconstruction.delta;
+    pipeline::BaseSurfaceResult b = pipeline::base_surface(consolidated, cfg.reconstruction.base, delta);
+    mesh = std::move(b.mesh);
+    out["times"].update({{"spr", b.seconds}, {"reconstruction", b.seconds}});
+    out["reconstruction"] = {{"removed_components", b.removed_components}};
+  } else {
+    const baselines::ReconstructionOutput o =
+        registry.reconstruction(rm, cfg.reconstruction_method_params, "methods.reconstruction")(consolidated);
+    mesh = o.mesh;
+    out["times"]["reconstruction"] = o.seconds;
+  }
+  write_mesh((fs::path(out_dir) / "mesh.ply").string(), mesh);
+
+  // --- evaluation against the ground truth
+  if (gt && gt->mesh) {
+    const Stopwatch sw;
+    eval::EvalInputs ei;
+    ei.gt = gt->mesh;
+    ei.reconstruction = &mesh;
+    ei.points = &consolidated.P;
+    ei.gt_features = gt->features;
+    const eval::EvalResult er = eval::evaluate(ei, cfg.evaluation);
+    eval::ReportInputs ri;
+    ri.gt = gt->mesh_file;
+    ri.mesh = (fs::path(out_dir) / "mesh.ply").string();
+    ri.points = (fs::path(out_dir) / "consolidated.ply").string();
+    ri.features_source = gt->feature_source;
+    const json rep = json::parse(eval::report_json(er, ri));
+    for (const char* k : {"schema_version", "metrics", "ceiling", "settings", "mesh_health", "flags", "edge_samples"})
+      if (rep.contains(k)) out[k] = rep[k];
+    out["times"]["eval"] = sw.seconds();
+  }
+  out["times"]["total"] = total.seconds();
+  return out;
+}
+
+}  // namespace rfeps::app
