@@ -18,5 +18,6 @@ struct Command {
 
 Command add_shapes_command(CLI::App& app);
 Command add_sample_command(CLI::App& app);
+Command add_consolidate_command(CLI::App& app);
 
 }  // namespace rfeps::app

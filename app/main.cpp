@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   std::vector<rfeps::app::Command> commands = {
       rfeps::app::add_shapes_command(app),
       rfeps::app::add_sample_command(app),
+      rfeps::app::add_consolidate_command(app),
   };
 
   try {

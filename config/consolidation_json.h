@@ -3,17 +3,19 @@
 /// JSON <-> pipeline::ConsolidationParams for the "consolidation" section of a config file.
 ///
 /// Layout (every key optional, defaults = the paper's):
-///   { "normalize": true,
+///   { "normalize": true, "renormalize_after_refinement": true,
 ///     "neighbourhood": {"radius": 2.0, "spacing_k": 6, "min_points": 6},
-///     "denoise": {"xi": 0.1, "scaling": "paper"|"normalized",
-///                 "orientation": "mst"|"input_normals", "max_iterations": 40,
+///     "denoise": {"xi": 0.1, "scaling": "paper"|"normalized", "sharp_normals": true,
+///                 "orientation": "mst"|"input_normals", "max_iterations": 10,
 ///                 "relative_tolerance": 1e-5, "memory": 6},
 ///     "edge_zone": {"method": "transport"|"kmeans", "epsilon": 1e-4, "distance_weights": true,
 ///                   "angle_deg": 30, "cost_threshold": 0.25, "cost": "weighted_mean"|"sum",
 ///                   "max_iterations": 50},
-///     "normal_regularization": {"method": "transport"|"kmeans", "epsilon": 1e-4, "max_iterations": 50},
-///     "refine_points": {"angle_deg": 30, "max_iterations": 30, "relative_tolerance": 1e-5, "memory": 6},
-///     "edge_points": {"mu": 0.01, "max_shift": 0},
+///     "normal_regularization": {"method": "transport"|"kmeans", "epsilon": 1e-4, "max_iterations": 50,
+///                               "refit_near_zone": false, "refit_iterations": 2, "refit_angle_deg": 30},
+///     "refine_points": {"scope": "near_edge_zone"|"edge_zone"|"all", "angle_deg": 30,
+///                       "max_iterations": 30, "relative_tolerance": 1e-5, "memory": 6},
+///     "edge_points": {"mu": 0.01, "max_shift": 0, "min_other_side": 1, "other_side_angle_deg": 30},
 ///     "perturbation": {"stage": "none"|"before_edge_zone"|"before_edge_points",
 ///                      "flip_fraction": 0, "tau": 0, "seed": 1} }
 

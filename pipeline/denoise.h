@@ -44,8 +44,11 @@ struct DenoiseParams {
   /// edge from step 2 (Angle(n1,n2) stays below pi/6 at the edge) and tilts the tangent planes
   /// step 5 intersects. See sharp_pca_normals().
   bool sharp_normals = true;
-  /// L-BFGS iteration cap (0 = no optimization: PCA normals only).
-  int max_iterations = 40;
+  /// L-BFGS iteration cap (0 = no optimization: PCA normals only). The paper gives no count.
+  /// Measured on the 50K cube/block at 0.5% noise (default scaling): 10 iterations give a lower
+  /// mean squared distance to the surface than 40 (3.83e-5 vs 4.16e-5 on the cube, 2.99e-5 vs
+  /// 3.15e-5 on the block) in half the time, and the same clean-edge accuracy.
+  int max_iterations = 10;
   /// L-BFGS stops when the objective decreased by less than this fraction over 3 iterations.
   double relative_tolerance = 1e-5;
   /// L-BFGS memory (number of correction pairs).
