@@ -5,6 +5,7 @@
 // edge-zone precision/recall against "within r of a GT edge", and per-stage times.
 #include "config/consolidation_json.h"
 #include "pipeline/consolidate.h"
+#include "gt/shapes.h"
 #include "tests/pipeline/analytic_shapes.h"
 
 #include <nlohmann/json.hpp>
@@ -16,6 +17,19 @@
 #include <vector>
 
 namespace {
+// A built-in GT model (gt::make_shape) as a test shape: its mesh and its feature polylines as
+// segments. Names prefixed "analytic:" use the tests' analytic prisms instead.
+rfeps::test::AnalyticShape shape_by_name(const std::string& name) {
+  if (name.rfind("analytic:", 0) == 0) return rfeps::test::by_name(name.substr(9));
+  const rfeps::gt::ShapeModel m = rfeps::gt::make_shape(name);
+  rfeps::test::AnalyticShape s;
+  s.name = name;
+  s.mesh = m.mesh;
+  for (const auto& c : m.features.curves)
+    for (Eigen::Index k = 0; k + 1 < c.rows(); ++k) s.edges.push_back({c.row(k).transpose(), c.row(k + 1).transpose()});
+  return s;
+}
+
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
@@ -43,7 +57,7 @@ int main(int argc, char** argv) {
   for (const auto& name : shapes)
     for (const auto& lv : levels) {
       const double level = std::stod(lv);
-      const test::SampledShape s = test::sample(test::by_name(name), n, level, 7);
+      const test::SampledShape s = test::sample(shape_by_name(name), n, level, 7);
       PointCloud in;
       in.P = s.cloud.P;
       const pipeline::ConsolidationResult r = pipeline::consolidate(in, params);
