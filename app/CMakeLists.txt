@@ -5,6 +5,7 @@ add_executable(rfeps
   cmd_eval.cpp
   cmd_batch.cpp
   cmd_report.cpp
+  cmd_consolidate.cpp
   cmd_reconstruct.cpp
   batch_executor.cpp
   pipeline_run.cpp
