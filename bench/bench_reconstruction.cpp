@@ -105,6 +105,6 @@ void BM_Reconstruct(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_BaseSurface)->ArgsProduct({{10000, 50000, 100000}, {6, 7, 8}, {1, 0}})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RestrictedDual)->ArgsProduct({{10000, 50000, 100000}, {8}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BaseSurface)->ArgsProduct({{10000, 50000, 100000}, {6, 7, 8}, {1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RestrictedDual)->ArgsProduct({{10000, 50000, 100000}, {6}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Reconstruct)->ArgsProduct({{50000}, {5, 6, 7, 8}, {0, 25}})->Unit(benchmark::kMillisecond)->UseRealTime();

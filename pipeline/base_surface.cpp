@@ -28,14 +28,17 @@ void BaseSurfaceParams::validate() const {
   if (!(cgal_angle_deg > 0.0 && cgal_angle_deg <= 30.0))
     fail("cgal_angle_deg must be in (0, 30], got " + std::to_string(cgal_angle_deg));
   if (!(cgal_radius > 0.0)) fail("cgal_radius must be > 0, got " + std::to_string(cgal_radius));
+  if (!(min_component_area_fraction >= 0.0 && min_component_area_fraction < 1.0))
+    fail("min_component_area_fraction must be in [0, 1), got " + std::to_string(min_component_area_fraction));
   if (threads < 0) fail("threads must be >= 0, got " + std::to_string(threads));
   if (!(cgal_distance > 0.0)) fail("cgal_distance must be > 0, got " + std::to_string(cgal_distance));
 }
 
 namespace {
 
-/// Keeps the component of largest area; returns how many were removed.
-int keep_largest(TriangleMesh& mesh) {
+/// Keeps the component of largest area (largest_only) or those with at least `fraction` of its
+/// area; returns how many were removed.
+int filter_components(TriangleMesh& mesh, bool largest_only, double fraction) {
   std::vector<int> comp;
   const int nc = face_components(mesh.F, comp);
   if (nc <= 1) return 0;
@@ -46,13 +49,21 @@ int keep_largest(TriangleMesh& mesh) {
     area[static_cast<std::size_t>(comp[static_cast<std::size_t>(f)])] += 0.5 * (b - a).cross(c - a).norm();
   }
   const int best = static_cast<int>(std::max_element(area.begin(), area.end()) - area.begin());
-  Faces F(std::count(comp.begin(), comp.end(), best), 3);
+  std::vector<char> keep(static_cast<std::size_t>(nc), 0);
+  int removed = 0;
+  for (int c = 0; c < nc; ++c) {
+    keep[static_cast<std::size_t>(c)] = largest_only ? c == best : area[static_cast<std::size_t>(c)] >= fraction * area[static_cast<std::size_t>(best)];
+    removed += keep[static_cast<std::size_t>(c)] ? 0 : 1;
+  }
+  if (removed == 0) return 0;
+  Faces F(mesh.F.rows(), 3);
   Eigen::Index k = 0;
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
-    if (comp[static_cast<std::size_t>(f)] == best) F.row(k++) = mesh.F.row(f);
+    if (keep[static_cast<std::size_t>(comp[static_cast<std::size_t>(f)])]) F.row(k++) = mesh.F.row(f);
+  F.conservativeResize(k, 3);
   mesh.F = std::move(F);
   remove_unreferenced_vertices(mesh);
-  return nc - 1;
+  return removed;
 }
 
 TriangleMesh open3d_poisson(const PointCloud& cloud, const BaseSurfaceParams& p, int& trimmed) {
@@ -111,7 +122,9 @@ BaseSurfaceResult base_surface(const PointCloud& cloud, const BaseSurfaceParams&
   else
     r.mesh = detail::cgal_poisson(cloud, params, delta);
   remove_unreferenced_vertices(r.mesh);
-  if (params.keep_largest_component) r.removed_components = keep_largest(r.mesh);
+  if (params.keep_largest_component || params.min_component_area_fraction > 0)
+    r.removed_components =
+        filter_components(r.mesh, params.keep_largest_component, params.min_component_area_fraction);
   if (r.mesh.F.rows() == 0)
     throw InvalidInputError("base surface: Poisson reconstruction produced no faces");
   // Outward orientation: the projection and the dual orientation (step 7) rely on it.

@@ -24,7 +24,14 @@ struct BaseSurfaceParams {
   /// Implementation (paper: screened Poisson).
   PoissonBackend backend = PoissonBackend::Open3DScreened;
   /// Open3D: maximum octree depth (grid resolution 2^depth over the scaled bounding cube).
-  /// 8 is Open3D's default; see the report in reconstruct.h for the 7 vs 8 trade-off.
+  /// Default 6, chosen by measurement (50K points, 2 cores, median of 3): SPR takes 1.0 s at
+  /// depth 6, 2.9 s at 7, 6.2 s at 8 (Open3D 0.16, mostly serial); the final mesh (whose vertices
+  /// are the input points) is identical in quality on the clean cube/block/L-bracket at 6, 7, 8
+  /// (closed, GT genus, no repair, all 12 cube edges), and on raw 0.5%-noise input depth 6 needs
+  /// no repair where 7 and 8 needed 25 and 535 face changes (the finer surface follows the
+  /// noise). Depth 5 (0.4 s) already needs repairs on the clean block and L-bracket.
+  /// The base surface only guides the connectivity: thin parts thinner than ~2 grid cells
+  /// (2 x 1.1/2^depth of the bounding cube) need a larger depth.
   int depth = 6;
   /// Open3D: ratio between the reconstruction cube and the points' bounding cube (>= 1).
   double scale = 1.1;
@@ -34,9 +41,14 @@ struct BaseSurfaceParams {
   /// (0 = keep all). Trimming opens holes in the base surface; the restricted dual then has
   /// boundaries that the repair has to fill, so it is off by default.
   double density_trim_quantile = 0.0;
-  /// Keep only the connected component of the base mesh with the largest area (removes stray
-  /// islands that noisy inputs produce).
-  bool keep_largest_component = true;
+  /// Keep only the connected component of the base mesh with the largest area. Off by default:
+  /// an input with several separate objects needs all of them (stray islands are removed by
+  /// min_component_area_fraction instead).
+  bool keep_largest_component = false;
+  /// Remove base-mesh components whose area is below this fraction of the largest component's
+  /// (stray islands that noisy inputs produce; points near them would otherwise be projected and
+  /// connected there). 0 keeps all.
+  double min_component_area_fraction = 0.01;
   /// CGAL: lower bound on the facet angles of the Delaunay-refined mesh (degrees).
   double cgal_angle_deg = 20.0;
   /// CGAL: upper bound on the Delaunay-ball radii, in units of delta.
@@ -55,7 +67,7 @@ struct BaseSurfaceParams {
 /// Output of step 6.
 struct BaseSurfaceResult {
   TriangleMesh mesh;             ///< closed (unless trimmed) triangle mesh, outward oriented
-  int removed_components = 0;    ///< components dropped by keep_largest_component
+  int removed_components = 0;    ///< components dropped (keep_largest_component / min_component_area_fraction)
   int trimmed_vertices = 0;      ///< vertices removed by density trimming
   bool flipped = false;          ///< the library's orientation was inward and was reversed
   double seconds = 0.0;          ///< wall time

@@ -218,3 +218,35 @@ TEST(BaseSurface, ScreenedPoissonGeometryIsReproducible) {
   EXPECT_EQ(a.mesh.V, b.mesh.V);
   EXPECT_EQ(a.mesh.F, b.mesh.F);
 }
+
+TEST(Reconstruct, TwoSeparateBoxesGiveTwoClosedComponents) {
+  const PointCloud a = test::box_cloud({-0.5, -0.5, -0.5}, {-0.1, 0.5, 0.5}, 6000, 3);
+  const PointCloud b = test::box_cloud({0.1, -0.3, -0.3}, {0.5, 0.3, 0.3}, 4000, 4);
+  PointCloud c;
+  c.P.resize(a.P.rows() + b.P.rows(), 3);
+  c.N.resize(a.P.rows() + b.P.rows(), 3);
+  c.P << a.P, b.P;
+  c.N << a.N, b.N;
+  c.labels = a.labels;
+  c.labels.insert(c.labels.end(), b.labels.begin(), b.labels.end());
+  const ReconstructionResult r = reconstruct(c, ReconstructionParams{});
+  EXPECT_TRUE(r.valid);
+  EXPECT_EQ(r.check.components, 2);
+  EXPECT_EQ(r.check.genus, 0);
+  EXPECT_NEAR(r.check.volume, 0.4 + 0.4 * 0.6 * 0.6, 0.01);
+  EXPECT_EQ(r.base_stats.removed_components, 0);
+}
+
+TEST(BaseSurface, CgalBackendReconstructsTheSphere) {
+  gt::SurfaceSamples s = gt::sample_surface(test::icosphere(3), 3000, 9);
+  PointCloud c;
+  c.P = s.P;
+  c.N = s.N;
+  ReconstructionParams p;
+  p.base.backend = PoissonBackend::CgalDelaunay;
+  const ReconstructionResult r = reconstruct(c, p);
+  EXPECT_GT(r.base_mesh.F.rows(), 100);
+  EXPECT_GT(signed_volume(r.base_mesh.V, r.base_mesh.F), 0.9 * 4.0 / 3.0 * M_PI);
+  EXPECT_TRUE(r.valid);
+  EXPECT_EQ(r.check.genus, 0);
+}
