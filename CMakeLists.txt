@@ -55,10 +55,12 @@ target_include_directories(rfeps_options INTERFACE ${PROJECT_SOURCE_DIR})
 # Modules
 add_subdirectory(core)      # rfeps::core      types, kd-tree, spacing, normalization, I/O
 add_subdirectory(gt)        # rfeps::gt        built-in CAD shapes, feature curves, sampling, noise
-add_subdirectory(pipeline)  # rfeps::pipeline  steps 1-7 (this branch: reconstruction, steps 6-7)
-add_subdirectory(config)    # rfeps::config    JSON <-> Params
+add_subdirectory(eval)      # rfeps::eval      closest points (Embree), metrics, mesh health, reports
+add_subdirectory(pipeline)  # rfeps::pipeline  the paper's steps: consolidation (1-5), reconstruction (6-7)
+add_subdirectory(baselines) # rfeps::baselines competitor methods (EAR, RIMLS, greedy Delaunay)
+add_subdirectory(config)    # rfeps::config    JSON <-> Params (one place)
+add_subdirectory(batch)     # rfeps::batch     manifests, experiments, resumable batch runner, reports
 add_subdirectory(app)       # rfeps            the command-line front end
-# (modules are added here as they land: eval, batch)
 
 if(RFEPS_BUILD_TESTS)
   enable_testing()

@@ -1,3 +1,4 @@
-# Google Benchmark executables (real time; the machine is shared, run them under the build lock).
-add_executable(bench_reconstruction bench_reconstruction.cpp)
-target_link_libraries(bench_reconstruction PRIVATE rfeps::pipeline rfeps::gt rfeps::core benchmark::benchmark benchmark::benchmark_main)
+# Google Benchmark executables, one folder per module (bench/<module>/).
+add_subdirectory(batch)
+add_subdirectory(eval)
+add_subdirectory(pipeline)

@@ -1,4 +1,13 @@
 add_library(rfeps_pipeline
+  neighbourhood.cpp
+  pca_normals.cpp
+  denoise.cpp
+  edge_zone.cpp
+  normal_regularization.cpp
+  refine_points.cpp
+  edge_points.cpp
+  perturb_normals.cpp
+  consolidate.cpp
   base_surface.cpp
   base_surface_cgal.cpp
   power_diagram.cpp
