@@ -15,6 +15,25 @@ n=$(find "$work/run" -name input.ply | wc -l); [ "$n" -eq 4 ] || fail "expected 
 grep -q '"status": "ok"' "$work/run/cube/noise0.005/seed1/default/rfeps+rpd/case.json" || fail "status ok"
 grep -q "4 ok, 0 failed, 0 reused" "$work/out1.txt" || fail "summary line: $(cat "$work/out1.txt")"
 
+# Plausible values: every output is a closed 2-manifold with the ground truth's genus (cube 0,
+# L-bracket 2), and at 0% noise EF1 reaches at least half of the GT-vs-GT ceiling. Why half: the
+# smoke run has 5,000 input points (10x fewer than the paper's 50K), so the mesh spacing (~0.01 in
+# the unit-diagonal frame) is twice the EF1 threshold 0.005; the reference RFEPS code reaches 84%
+# of the ceiling at 50K (METHOD.md), and this run measured 87% (cube) and 85% (L-bracket).
+python3 - "$work/run" <<'PY' || fail "smoke values"
+import json, pathlib, sys
+genus = {"cube": 0, "lbracket": 2}
+for f in sorted(pathlib.Path(sys.argv[1]).rglob("case.json")):
+    r = json.loads(f.read_text())
+    name = f.relative_to(sys.argv[1]).parts[0]
+    h, m, c = r["mesh_health"], r["metrics"], r["ceiling"]
+    assert h["closed"] and h["genus"] == genus[name], (f, h)
+    assert 0 < m["cd"] < 1e-3 and 0 < m["f1"] <= 1, (f, m)
+    if r["input"]["noise_level"] == 0:
+        assert m["ef1"] >= 0.5 * c["ef1"], (f, m["ef1"], c["ef1"])
+print("smoke values ok")
+PY
+
 "$rfeps" batch --manifest "$man" --config "$cfg" --out "$work/run" > "$work/out2.txt" 2>&1 || fail "rerun"
 grep -q "4 ok, 0 failed, 4 reused" "$work/out2.txt" || fail "resume: $(cat "$work/out2.txt")"
 
