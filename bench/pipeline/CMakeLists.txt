@@ -7,3 +7,7 @@ target_link_libraries(consolidation_figures PRIVATE rfeps::config rfeps::pipelin
 
 add_executable(bench_reconstruction bench_reconstruction.cpp)
 target_link_libraries(bench_reconstruction PRIVATE rfeps::pipeline rfeps::gt rfeps::core benchmark::benchmark benchmark::benchmark_main)
+
+# Paper Table tab:time: one family per stage + the whole pipeline over #V (scripts/bench_paper_table.sh).
+add_executable(rfeps_bench_paper_table bench_paper_table.cpp)
+target_link_libraries(rfeps_bench_paper_table PRIVATE rfeps::pipeline rfeps::gt rfeps::core benchmark::benchmark)

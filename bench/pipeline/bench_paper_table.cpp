@@ -1,0 +1,200 @@
+// Google Benchmark reproduction of the paper's runtime table (Table tab:time): each stage of the
+// pipeline on the built-in block model at #V = 10K, 30K, 50K, 70K, 100K points (0.5% noise, seeded),
+// plus 250K, 500K, 1M when RFEPS_BENCH_LARGE=1. Every stage's input is produced by the previous
+// stages once per size, outside the timed region, so each figure times one stage alone:
+//   T1 denoise (step 1), T2 edge zone (step 2), T3 normal regularization (step 3),
+//   T4 point refinement (step 4, with the re-estimation of off-edge normals that consolidate()
+//   times with it), T5 edge points (step 5), SPR base surface (step 6), RPD restricted power dual
+//   + repair (step 7, as reconstruct() times it), Total = consolidate() + reconstruct() on the raw
+//   cloud (includes step 0, the neighbourhoods, and the feature-line extraction, which no row has).
+// Wall time (UseRealTime), milliseconds. Run via scripts/bench_paper_table.sh.
+#include "core/normalize.h"
+#include "core/spacing.h"
+#include "gt/sampling.h"
+#include "gt/shapes.h"
+#include "pipeline/consolidate.h"
+#include "pipeline/pca_normals.h"
+#include "pipeline/reconstruct.h"
+
+#include <benchmark/benchmark.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <vector>
+
+namespace {
+
+using namespace rfeps;
+using namespace rfeps::pipeline;
+
+constexpr double kNoiseLevel = 0.005;  // 0.5% of the bounding-box diagonal, as the paper's runs
+constexpr std::uint64_t kSeed = 1;
+
+/// Inputs of every stage for one size: steps 0-5 in the normalized frame (as consolidate() runs
+/// them), then the consolidated cloud and the base surface in the model frame (as reconstruct()).
+struct StageInputs {
+  PointCloud raw;  // sampled block with noise, model frame
+  Points P;        // normalized positions (step 0 input)
+  Points N0;       // input normals, normalized frame (rotation-free scaling: unchanged)
+  NeighbourhoodResult nbr;
+  DenoiseResult d;
+  EdgeZoneResult ez;
+  NormalRegularizationResult nr;
+  RefinePointsResult rp;
+  Points N4;       // normals after step 4's re-estimation (input of step 5)
+  PointCloud consolidated;
+  double delta = 0;  // spacing of the consolidated cloud (reconstruct()'s automatic delta)
+  TriangleMesh base;
+};
+
+const StageInputs& inputs(std::size_t n) {
+  static std::map<std::size_t, std::unique_ptr<StageInputs>> cache;
+  auto& slot = cache[n];
+  if (slot) return *slot;
+  slot = std::make_unique<StageInputs>();
+  StageInputs& s = *slot;
+  const gt::ShapeModel m = gt::make_shape("block");
+  gt::SurfaceSamples smp = gt::sample_surface(m.mesh, n, kSeed);
+  gt::add_gaussian_noise(smp.P, gt::noise_sigma(kNoiseLevel, m.mesh.V), kSeed ^ 0x6e6f697365ULL);  // as `rfeps run`
+  s.raw.P = std::move(smp.P);
+  s.raw.N = std::move(smp.N);
+
+  const ConsolidationParams p;
+  s.P = s.raw.P;
+  fit_normalization(s.P, Normalization::UnitCube).apply(s.P);
+  s.N0 = s.raw.N;
+  s.nbr = build_neighbourhoods(s.P, p.neighbourhood);
+  s.d = denoise(s.P, s.nbr.nb, s.nbr.delta, p.denoise, s.N0);
+  s.ez = edge_zone(s.d.P, s.d.N, s.nbr.nb, p.edge_zone);
+  s.nr = regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, p.normal_regularization);
+  s.rp = refine_points(s.d.P, s.nr.N, s.nbr.nb, s.nbr.delta, s.ez.in_zone, p.refine_points);
+  s.N4 = s.nr.N;
+  {
+    Points S = sharp_pca_normals(s.rp.P, s.nbr.nb);
+    orient_normals_like(s.N4, S);
+    for (Eigen::Index i = 0; i < S.rows(); ++i)
+      if (!s.ez.in_zone[static_cast<std::size_t>(i)]) s.N4.row(i) = S.row(i);
+  }
+  s.consolidated = consolidate(s.raw, p).cloud;
+  s.delta = average_spacing(s.consolidated.P, 6);
+  s.base = base_surface(s.consolidated, ReconstructionParams{}.base, s.delta).mesh;
+  return s;
+}
+
+std::size_t size_of(const benchmark::State& st) { return static_cast<std::size_t>(st.range(0)); }
+
+void T1_denoise(benchmark::State& st) {
+  const StageInputs& s = inputs(size_of(st));
+  const DenoiseParams p;
+  for (auto _ : st) benchmark::DoNotOptimize(denoise(s.P, s.nbr.nb, s.nbr.delta, p, s.N0));
+}
+
+void T2_edge_zone(benchmark::State& st) {
+  const StageInputs& s = inputs(size_of(st));
+  const EdgeZoneParams p;
+  for (auto _ : st) benchmark::DoNotOptimize(edge_zone(s.d.P, s.d.N, s.nbr.nb, p));
+  st.counters["edge_zone"] = static_cast<double>(s.ez.count);
+}
+
+void T3_normal_regularization(benchmark::State& st) {
+  const StageInputs& s = inputs(size_of(st));
+  const NormalRegularizationParams p;
+  for (auto _ : st) benchmark::DoNotOptimize(regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, p));
+}
+
+void T4_refine_points(benchmark::State& st) {
+  const StageInputs& s = inputs(size_of(st));
+  const ConsolidationParams cp;
+  for (auto _ : st) {
+    st.PauseTiming();
+    Points N = s.nr.N;  // the re-estimation below overwrites it
+    st.ResumeTiming();
+    RefinePointsResult rp = refine_points(s.d.P, N, s.nbr.nb, s.nbr.delta, s.ez.in_zone, cp.refine_points);
+    if (cp.renormalize_after_refinement) {  // as consolidate() times it with step 4
+      Points S = sharp_pca_normals(rp.P, s.nbr.nb);
+      orient_normals_like(N, S);
+      for (Eigen::Index i = 0; i < S.rows(); ++i)
+        if (!s.ez.in_zone[static_cast<std::size_t>(i)]) N.row(i) = S.row(i);
+    }
+    benchmark::DoNotOptimize(rp.P.data());
+    benchmark::DoNotOptimize(N.data());
+  }
+}
+
+void T5_edge_points(benchmark::State& st) {
+  const StageInputs& s = inputs(size_of(st));
+  const EdgePointsParams p;
+  for (auto _ : st)
+    benchmark::DoNotOptimize(generate_edge_points(s.rp.P, s.N4, s.nbr.nb, s.ez.in_zone, s.nbr.delta, p));
+}
+
+void SPR_base_surface(benchmark::State& st) {
+  const StageInputs& s = inputs(size_of(st));
+  const BaseSurfaceParams p = ReconstructionParams{}.base;
+  for (auto _ : st) {
+    BaseSurfaceResult r = base_surface(s.consolidated, p, s.delta);
+    benchmark::DoNotOptimize(r.mesh.F.data());
+  }
+  st.counters["points"] = static_cast<double>(s.consolidated.size());
+}
+
+void RPD_power_diagram(benchmark::State& st) {
+  const StageInputs& s = inputs(size_of(st));
+  const ReconstructionParams p;
+  bool valid = false;
+  for (auto _ : st) {  // restricted power dual + repair, as reconstruct() times rpd + repair
+    RestrictedDual d = restricted_power_dual(s.consolidated.P, s.consolidated.labels, s.base, s.delta, p.power);
+    TriangleMesh m;
+    m.V = s.consolidated.P;
+    m.F = std::move(d.F);
+    repair_mesh(m, p.repair);
+    std::vector<int> index;
+    remove_unreferenced_vertices(m, &index);
+    valid = check_mesh(m).valid();
+    benchmark::DoNotOptimize(m.F.data());
+  }
+  st.counters["valid"] = valid ? 1 : 0;
+}
+
+void Total_pipeline(benchmark::State& st) {
+  const StageInputs& s = inputs(size_of(st));
+  const ConsolidationParams cp;
+  const ReconstructionParams rp;
+  for (auto _ : st) {
+    ConsolidationResult c = consolidate(s.raw, cp);
+    ReconstructionResult r = reconstruct(c.cloud, rp);
+    benchmark::DoNotOptimize(r.mesh.F.data());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::int64_t> sizes = {10000, 30000, 50000, 70000, 100000};
+  const char* large = std::getenv("RFEPS_BENCH_LARGE");
+  if (large && std::strcmp(large, "1") == 0) sizes.insert(sizes.end(), {250000, 500000, 1000000});
+  using Fn = void (*)(benchmark::State&);
+  const std::pair<const char*, Fn> families[] = {
+      {"T1_denoise", T1_denoise},
+      {"T2_edge_zone", T2_edge_zone},
+      {"T3_normal_regularization", T3_normal_regularization},
+      {"T4_refine_points", T4_refine_points},
+      {"T5_edge_points", T5_edge_points},
+      {"SPR_base_surface", SPR_base_surface},
+      {"RPD_power_diagram", RPD_power_diagram},
+      {"Total_pipeline", Total_pipeline},
+  };
+  for (const auto& [name, fn] : families) {
+    benchmark::internal::Benchmark* b = benchmark::RegisterBenchmark(name, fn);
+    for (std::int64_t n : sizes) b->Arg(n);
+    b->UseRealTime()->Unit(benchmark::kMillisecond);
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

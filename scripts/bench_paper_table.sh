@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Reproduces the paper's runtime table (Table tab:time) with Google Benchmark and turns the JSON into
+# results/bench/paper_table.md (the paper's layout, paper figures in brackets, fitted slopes) and
+# results/bench/paper_table.png (log-log time vs #V per stage).
+#   scripts/bench_paper_table.sh [BUILD_DIR] [extra benchmark flags...]
+# BUILD_DIR defaults to build/. RFEPS_BENCH_LARGE=1 adds 250K, 500K and 1M points.
+# On a shared machine, wrap it in the build lock: flock /tmp/rfeps-build.lock scripts/bench_paper_table.sh
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+build="${1:-$root/build}"
+[ $# -gt 0 ] && shift
+exe="$build/bench/pipeline/rfeps_bench_paper_table"
+if [ ! -x "$exe" ]; then
+  echo "bench_paper_table.sh: $exe not found; build it with: cmake --build $build --target rfeps_bench_paper_table" >&2
+  exit 1
+fi
+out="$root/results/bench"
+mkdir -p "$out"
+"$exe" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+  --benchmark_out="$out/paper_table.json" --benchmark_out_format=json "$@"
+# The plot needs matplotlib (Debian's python3-matplotlib): use the system python if the first
+# python3 on PATH (e.g. a pyenv shim) lacks it.
+py=python3
+if ! "$py" -c 'import matplotlib' 2>/dev/null && [ -x /usr/bin/python3 ]; then py=/usr/bin/python3; fi
+"$py" "$root/scripts/bench_table.py" "$out/paper_table.json" --md "$out/paper_table.md" --plot "$out/paper_table.png"
+echo "wrote $out/paper_table.json, $out/paper_table.md, $out/paper_table.png"
