@@ -22,7 +22,7 @@
 namespace rfeps::app {
 
 /// Recorded in every case.json; a finished case is reused only by the same version.
-inline constexpr const char* kExecutorVersion = "pipeline-1";
+inline constexpr const char* kExecutorVersion = "pipeline-2";
 
 /// Seed of the surface sampling of a case: the case seed itself, so `rfeps sample --seed S`
 /// reproduces the same input cloud.

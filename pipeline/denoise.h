@@ -34,8 +34,14 @@ enum class DenoiseScaling {
 struct DenoiseParams {
   /// xi of eq:denoise_init: balance between planarity and fidelity (paper default 0.1).
   double xi = 0.1;
-  /// Which form of eq:denoise_init is minimized (see DenoiseScaling). Default: the paper's.
-  DenoiseScaling scaling = DenoiseScaling::Paper;
+  /// Which form of eq:denoise_init is minimized (see DenoiseScaling). Default: Normalized (our
+  /// deviation; Paper keeps the equation as written). Measured with `rfeps run`, 50K points,
+  /// seed 1, evaluation of METRICS.md: at 0.5% noise Normalized gives block CD x1e4 0.213 vs
+  /// 0.266, NC 0.845 vs 0.745, EF1 0.143 vs 0.058, and cube CD 0.229 vs 0.274, NC 0.827 vs 0.732,
+  /// EF1 0.068 vs 0.035; clean it is equal or better (block EF1 0.635 vs 0.637, cube 0.636 vs
+  /// 0.606), although the generated edge points of a clean cube lie less often within 0.1 delta
+  /// of the true edge (the Paper form's residual is closer to pure PCA there).
+  DenoiseScaling scaling = DenoiseScaling::Normalized;
   /// Orientation of the initial PCA normals (the paper uses PCL's consistent orientation).
   NormalOrientation orientation = NormalOrientation::Mst;
   /// After the optimization, replace the normals by sharp (best-neighbourhood) PCA normals of the

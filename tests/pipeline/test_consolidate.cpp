@@ -3,6 +3,8 @@
 #include "tests/pipeline/consolidation_checks.h"
 
 #include <gtest/gtest.h>
+
+#include <cstdio>
 #include <omp.h>
 
 namespace rfeps::pipeline {
@@ -18,8 +20,17 @@ namespace {
 //   two transport targets are > pi/6 apart, i.e. where more than ~18% of the ball lies on the
 //   other face (about t < r/2 for a 90-degree edge), so about half of the "within r" band; the
 //   floors 0.99 / 0.5 leave room for sampling variation only.
+// The 0.1-delta figures below are those of the paper's form of eq:denoise_init, which keeps clean
+// edges sharpest; the default (Normalized) trades some of that for noise robustness (see
+// DenoiseParams::scaling) and is checked by CleanCubeEdgePointsDefaultScaling.
+ConsolidationParams paper_scaling() {
+  ConsolidationParams p;
+  p.denoise.scaling = DenoiseScaling::Paper;
+  return p;
+}
+
 TEST(Consolidate, CleanCubeEdgePoints) {
-  const test::ConsolidationFigures f = test::run_consolidation("cube", 20000, 0.0);
+  const test::ConsolidationFigures f = test::run_consolidation("cube", 20000, 0.0, paper_scaling());
   EXPECT_GT(f.result.edge_points, 1000u);
   EXPECT_GE(f.within_01_delta, 0.95);
   EXPECT_GE(f.covered, 0.8);
@@ -29,10 +40,21 @@ TEST(Consolidate, CleanCubeEdgePoints) {
 }
 
 TEST(Consolidate, CleanBlockEdgePoints) {
-  const test::ConsolidationFigures f = test::run_consolidation("block", 20000, 0.0);
+  const test::ConsolidationFigures f = test::run_consolidation("block", 20000, 0.0, paper_scaling());
   EXPECT_GE(f.within_01_delta, 0.95);
   EXPECT_GE(f.covered, 0.8);
   EXPECT_GE(f.precision, 0.99);
+}
+
+TEST(Consolidate, CleanCubeEdgePointsDefaultScaling) {
+  const test::ConsolidationFigures f = test::run_consolidation("cube", 20000, 0.0);
+  std::printf("default scaling, clean cube 20K: within 0.1 delta %.3f, covered %.3f, precision %.3f\n",
+              f.within_01_delta, f.covered, f.precision);
+  EXPECT_GE(f.within_01_delta, 0.6);  // measured 0.664 (Paper form: 0.97)
+  EXPECT_GT(f.result.edge_points, 1000u);
+  EXPECT_GE(f.covered, 0.8);
+  EXPECT_GE(f.precision, 0.99);
+  EXPECT_GE(f.orientation, 0.999);
 }
 
 TEST(Consolidate, NoisyCubeGetsCloserToTheSurfaceAndStaysOriented) {
