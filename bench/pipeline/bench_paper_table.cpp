@@ -90,6 +90,8 @@ void T1_denoise(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
   const DenoiseParams p;
   for (auto _ : st) benchmark::DoNotOptimize(denoise(s.P, s.nbr.nb, s.nbr.delta, p, s.N0));
+  st.counters["lbfgs_iterations"] = s.d.iterations;  // of the cached run (same input and params)
+  st.counters["mean_neighbours"] = static_cast<double>(s.nbr.nb.index.size()) / static_cast<double>(s.P.rows());  // mean r-ball size
 }
 
 void T2_edge_zone(benchmark::State& st) {
@@ -122,6 +124,7 @@ void T4_refine_points(benchmark::State& st) {
     benchmark::DoNotOptimize(rp.P.data());
     benchmark::DoNotOptimize(N.data());
   }
+  st.counters["lbfgs_iterations"] = s.rp.iterations;  // of the cached run (same input and params)
 }
 
 void T5_edge_points(benchmark::State& st) {
