@@ -4,7 +4,7 @@
 #include "core/log.h"
 #include "pipeline/neighbourhood.h"
 
-#include <LBFGS.h>
+#include "pipeline/lbfgs_minimize.h"
 
 #include <cmath>
 #include <limits>
@@ -142,21 +142,6 @@ namespace {
 // Wraps the objective for LBFGSpp: scales it by 1/f0 (same minimizer, O(1) values for the
 // solver's tolerances) and remembers the best point evaluated, so a line-search failure still
 // returns the best iterate.
-struct ScaledObjective {
-  DenoiseObjective& obj;
-  double scale;
-  Eigen::VectorXd best_x;
-  double best_f = std::numeric_limits<double>::infinity();
-  double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& g) {
-    const double f = obj(x, &g) * scale;
-    g *= scale;
-    if (std::isfinite(f) && f < best_f && g.allFinite()) {
-      best_f = f;
-      best_x = x;
-    }
-    return f;
-  }
-};
 
 }  // namespace
 
@@ -181,27 +166,10 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
   Eigen::VectorXd g;
   const double f0 = obj(x, &g);
   res.objective_initial = f0;
-  res.objective_final = f0;
-  if (params.max_iterations > 0 && f0 > 0 && std::isfinite(f0)) {
-    LBFGSpp::LBFGSParam<double> lp;
-    lp.m = params.memory;
-    lp.epsilon = 1e-10;
-    lp.epsilon_rel = 0;
-    lp.past = 3;
-    lp.delta = params.relative_tolerance;
-    lp.max_iterations = params.max_iterations;
-    lp.max_linesearch = 30;
-    LBFGSpp::LBFGSSolver<double> solver(lp);
-    ScaledObjective so{obj, 1.0 / f0, x, 1.0};
-    double fx = 0;
-    try {
-      res.iterations = solver.minimize(so, x, fx);
-    } catch (const std::exception& e) {
-      log_debug("denoise: L-BFGS stopped early: ", e.what());
-    }
-    x = so.best_x;
-    res.objective_final = so.best_f * f0;
-  }
+  const detail::LbfgsOutcome lo = detail::lbfgs_minimize(obj, x, f0, params.memory, params.relative_tolerance,
+                                                         params.max_iterations, "denoise");
+  res.iterations = lo.iterations;
+  res.objective_final = lo.objective_final;
   obj.decode(x, res.P, res.N);
   // eq:denoise_init is even in n_i, so a line-search step in (u, v) may land on -n_i: keep the
   // orientation of the initial (consistently oriented) normals.

@@ -4,7 +4,7 @@
 #include "core/log.h"
 #include "pipeline/neighbourhood.h"
 
-#include <LBFGS.h>
+#include "pipeline/lbfgs_minimize.h"
 
 #include <algorithm>
 #include <cmath>
@@ -105,21 +105,6 @@ double RefineObjective::operator()(const Eigen::VectorXd& x, Eigen::VectorXd* gr
 }
 
 namespace {
-struct Scaled {
-  RefineObjective& obj;
-  double scale;
-  Eigen::VectorXd best_x;
-  double best_f = std::numeric_limits<double>::infinity();
-  double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& g) {
-    const double f = obj(x, &g) * scale;
-    g *= scale;
-    if (std::isfinite(f) && f < best_f && g.allFinite()) {
-      best_f = f;
-      best_x = x;
-    }
-    return f;
-  }
-};
 }  // namespace
 
 RefinePointsResult refine_points(const Points& P, const Points& N, const Neighbourhoods& nb, double delta,
@@ -139,27 +124,11 @@ RefinePointsResult refine_points(const Points& P, const Points& N, const Neighbo
   Eigen::VectorXd x = Eigen::VectorXd::Zero(P.rows());
   RefinePointsResult res;
   const double f0 = obj(x, nullptr);
-  res.objective_initial = res.objective_final = f0;
-  if (params.max_iterations > 0 && f0 > 0 && std::isfinite(f0)) {
-    LBFGSpp::LBFGSParam<double> lp;
-    lp.m = params.memory;
-    lp.epsilon = 1e-10;
-    lp.epsilon_rel = 0;
-    lp.past = 3;
-    lp.delta = params.relative_tolerance;
-    lp.max_iterations = params.max_iterations;
-    lp.max_linesearch = 30;
-    LBFGSpp::LBFGSSolver<double> solver(lp);
-    Scaled so{obj, 1.0 / f0, x, 1.0};
-    double fx = 0;
-    try {
-      res.iterations = solver.minimize(so, x, fx);
-    } catch (const std::exception& e) {
-      log_debug("refine_points: L-BFGS stopped early: ", e.what());
-    }
-    x = so.best_x;
-    res.objective_final = so.best_f * f0;
-  }
+  res.objective_initial = f0;
+  const detail::LbfgsOutcome lo = detail::lbfgs_minimize(obj, x, f0, params.memory, params.relative_tolerance,
+                                                         params.max_iterations, "refine_points");
+  res.iterations = lo.iterations;
+  res.objective_final = lo.objective_final;
   res.P.resize(P.rows(), 3);
   res.eps.resize(static_cast<std::size_t>(P.rows()));
   for (Eigen::Index i = 0; i < P.rows(); ++i) {
