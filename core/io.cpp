@@ -149,16 +149,7 @@ void write_xyz(const std::string& path, const PointCloud& cloud, bool normals) {
         const std::size_t n = static_cast<std::size_t>(cloud.size());
         buf.reserve(n * (normals ? 120 : 60));
         for (std::size_t i = 0; i < n; ++i) {
-          const auto ii = static_cast<Eigen::Index>(i);
-          for (int c = 0; c < 3; ++c) {
-            if (c) buf += ' ';
-            append_double(buf, cloud.P(ii, c));
-          }
-          if (normals)
-            for (int c = 0; c < 3; ++c) {
-              buf += ' ';
-              append_double(buf, cloud.N(ii, c));
-            }
+          append_point_row(buf, cloud, static_cast<Eigen::Index>(i), normals);
           buf += '\n';
         }
         os.write(buf.data(), static_cast<std::streamsize>(buf.size()));

@@ -105,6 +105,19 @@ inline void append_double(std::string& out, double v) {
   out.append(buf, r.ptr);
 }
 
+/// Appends row `i` of the cloud as ASCII "x y z[ nx ny nz]" (no line end), exact round trip.
+inline void append_point_row(std::string& out, const PointCloud& cloud, Eigen::Index i, bool normals) {
+  for (int c = 0; c < 3; ++c) {
+    if (c) out += ' ';
+    append_double(out, cloud.P(i, c));
+  }
+  if (normals)
+    for (int c = 0; c < 3; ++c) {
+      out += ' ';
+      append_double(out, cloud.N(i, c));
+    }
+}
+
 // Format-specific readers and writers; `data` is the whole file content.
 PointCloud read_ply_point_cloud(const std::string& path, const std::string& data);
 TriangleMesh read_ply_mesh(const std::string& path, const std::string& data);

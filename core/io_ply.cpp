@@ -557,16 +557,7 @@ void write_ply_point_cloud(const std::string& path, const PointCloud& cloud, Ply
           std::string buf;
           buf.reserve(n * (normals ? 120 : 60));
           for (std::size_t i = 0; i < n; ++i) {
-            const auto ii = static_cast<Eigen::Index>(i);
-            for (int c = 0; c < 3; ++c) {
-              if (c) buf += ' ';
-              append_double(buf, cloud.P(ii, c));
-            }
-            if (normals)
-              for (int c = 0; c < 3; ++c) {
-                buf += ' ';
-                append_double(buf, cloud.N(ii, c));
-              }
+            append_point_row(buf, cloud, static_cast<Eigen::Index>(i), normals);
             if (labels) {
               buf += ' ';
               buf += std::to_string(static_cast<int>(cloud.labels[i]));
