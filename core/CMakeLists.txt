@@ -1,5 +1,6 @@
 add_library(rfeps_core
   types.cpp
+  mesh_topology.cpp
   knn.cpp
   spacing.cpp
   normalize.cpp

@@ -2,7 +2,9 @@
 /// \file mesh_checks.h
 /// Topological and geometric sanity checks of a triangle mesh: closedness, edge and vertex
 /// manifoldness, consistent orientation, degenerate faces, connected components, Euler
-/// characteristic, signed volume. Used to validate ground-truth models and reconstructions.
+/// characteristic, signed volume. Used to validate ground-truth models and reconstructions. The
+/// connectivity figures come from core/mesh_topology.h (shared with pipeline::check_mesh and
+/// eval::mesh_health); the degenerate-face tolerance, area and volume are this checker's own.
 
 #include "core/types.h"
 
@@ -18,10 +20,10 @@ struct MeshReport {
   std::size_t boundary_edges = 0;      ///< edges with one face
   std::size_t nonmanifold_edges = 0;   ///< edges with more than two faces
   std::size_t inconsistent_edges = 0;  ///< two-face edges traversed in the same direction by both
-  std::size_t nonmanifold_vertices = 0;  ///< vertices whose faces do not form one fan
+  std::size_t nonmanifold_vertices = 0;  ///< vertices whose faces do not form one fan across manifold edges
   std::size_t degenerate_faces = 0;    ///< faces with repeated indices or area <= area_eps
   std::size_t components = 0;          ///< connected components (through shared edges)
-  long euler = 0;                      ///< V - E + F (referenced vertices)
+  long euler = 0;                      ///< V - E + F (referenced vertices; faces repeating an index excluded)
   double area = 0;                     ///< total surface area
   double signed_volume = 0;            ///< sum of signed tetrahedron volumes (> 0: outward)
 

@@ -2,6 +2,8 @@
 /// \file mesh_check.h
 /// Combinatorial checks of the output guarantees of step 7 (closed, 2-manifold, consistently
 /// oriented, outward, no degenerate faces), plus small mesh utilities shared by the pipeline.
+/// The connectivity figures come from core/mesh_topology.h (shared with gt::check_mesh and
+/// eval::mesh_health); the exact collinearity test and the volume are this checker's own.
 
 #include "core/types.h"
 
@@ -17,7 +19,7 @@ struct MeshCheck {
   int boundary_edges = 0;        ///< edges with exactly one incident face
   int nonmanifold_edges = 0;     ///< edges with more than two incident faces
   int inconsistent_edges = 0;    ///< two-face edges traversed in the same direction by both faces
-  int nonmanifold_vertices = 0;  ///< vertices whose incident faces form more than one edge-connected fan
+  int nonmanifold_vertices = 0;  ///< vertices whose faces form more than one fan across manifold edges
   int degenerate_faces = 0;      ///< repeated vertex index, or three exactly collinear vertices
   int duplicate_faces = 0;       ///< faces with the same vertex set as an earlier face
   int unreferenced_vertices = 0; ///< rows of V used by no face
@@ -36,7 +38,7 @@ struct MeshCheck {
   }
 };
 
-/// Runs every check on `mesh` (face indices must be in range: validate() first).
+/// Runs every check on `mesh`. Throws InvalidInputError on a face index out of range.
 /// Degeneracy uses CGAL's exact collinearity predicate.
 MeshCheck check_mesh(const TriangleMesh& mesh);
 

@@ -3,7 +3,9 @@
 # results/bench/paper_table.md (the paper's layout, paper figures in brackets, fitted slopes) and
 # results/bench/paper_table.png (log-log time vs #V per stage).
 #   scripts/bench_paper_table.sh [BUILD_DIR] [extra benchmark flags...]
-# BUILD_DIR defaults to build/. RFEPS_BENCH_LARGE=1 adds 250K, 500K and 1M points.
+# BUILD_DIR defaults to build/. RFEPS_BENCH_LARGE=1 adds 250K, 500K and 1M points;
+# RFEPS_BENCH_NOISE=<level> sets the input noise (default 0.005); RFEPS_BENCH_TAG=<tag> writes
+# paper_table_<tag>.{json,md,png} instead of paper_table.*.
 # On a shared machine, wrap it in the build lock: flock /tmp/rfeps-build.lock scripts/bench_paper_table.sh
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -15,12 +17,13 @@ if [ ! -x "$exe" ]; then
   exit 1
 fi
 out="$root/results/bench"
+stem="paper_table${RFEPS_BENCH_TAG:+_$RFEPS_BENCH_TAG}"
 mkdir -p "$out"
 "$exe" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
-  --benchmark_out="$out/paper_table.json" --benchmark_out_format=json "$@"
+  --benchmark_out="$out/$stem.json" --benchmark_out_format=json "$@"
 # The plot needs matplotlib (Debian's python3-matplotlib): use the system python if the first
 # python3 on PATH (e.g. a pyenv shim) lacks it.
 py=python3
 if ! "$py" -c 'import matplotlib' 2>/dev/null && [ -x /usr/bin/python3 ]; then py=/usr/bin/python3; fi
-"$py" "$root/scripts/bench_table.py" "$out/paper_table.json" --md "$out/paper_table.md" --plot "$out/paper_table.png"
-echo "wrote $out/paper_table.json, $out/paper_table.md, $out/paper_table.png"
+"$py" "$root/scripts/bench_table.py" "$out/$stem.json" --md "$out/$stem.md" --plot "$out/$stem.png"
+echo "wrote $out/$stem.json, $out/$stem.md, $out/$stem.png"

@@ -31,10 +31,22 @@ def to_seconds(value, unit):
     return value * {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[unit]
 
 
+# The amount of work each stage does, in terms of the per-size counters: n points, k the mean r-ball
+# size (T1's `mean_neighbours`), z the edge-zone points (T2's `edge_zone`). Steps 1, 2 and 4 visit
+# every neighbourhood entry; steps 3 and 5 only those of edge-zone points.
+WORK = {"T1_denoise": "n*k", "T2_edge_zone": "n*k", "T3_normal_regularization": "z*k",
+        "T4_refine_points": "n*k", "T5_edge_points": "z*k"}
+
+
+def work(expr, n, k, z):
+    return {"n*k": n * k, "z*k": z * k}[expr]
+
+
 def load(path):
     with open(path) as f:
         data = json.load(f)
     runs = {}
+    counters = {}
     for b in data.get("benchmarks", []):
         if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
             continue
@@ -50,7 +62,10 @@ def load(path):
         # a median aggregate overrides single repetitions
         if b.get("run_type") == "aggregate" or key not in runs:
             runs[key] = t
-    return data.get("context", {}), runs
+            for c in ("mean_neighbours", "edge_zone"):
+                if c in b:
+                    counters.setdefault(n, {})[c] = float(b[c])
+    return data.get("context", {}), runs, counters
 
 
 def slope(points):
@@ -64,13 +79,15 @@ def slope(points):
     return sxy / sxx if sxx > 0 else float("nan")
 
 
-def markdown(context, runs):
+def markdown(context, runs, counters=None):
     sizes = sorted({n for _, n in runs})
     stages = [s for s in STAGES if any((s, n) in runs for n in sizes)]
     out = []
     cpus = context.get("num_cpus", "?")
     out.append(f"Machine: {cpus} CPUs, {context.get('mhz_per_cpu', '?')} MHz; "
                f"library build: {context.get('library_build_type', '?')}; date {context.get('date', '?')}.")
+    if "noise_level" in context:
+        out.append(f"Input: the built-in block, noise level {float(context['noise_level']):g} of the bounding-box diagonal.")
     out.append("Wall time in seconds (median of repetitions); paper figures (16-core Ryzen 9 5950X) in brackets.")
     out.append("")
     out.append("| #V | " + " | ".join(LABELS[s] for s in stages) + " |")
@@ -90,6 +107,27 @@ def markdown(context, runs):
     for s in stages:
         pts = [(n, runs[(s, n)]) for n in sizes if (s, n) in runs]
         out.append(f"| {LABELS[s]} | {slope(pts):.2f} | {pts[0][0]}..{pts[-1][0]} |")
+    counters = counters or {}
+    csizes = [n for n in sizes if "mean_neighbours" in counters.get(n, {}) and "edge_zone" in counters.get(n, {})]
+    if len(csizes) >= 2:
+        out.append("")
+        out.append("What grows with #V: k = mean r-ball size, z = edge-zone points (counters of the benchmark).")
+        out.append("")
+        out.append("| #V | k | z | z / #V |")
+        out.append("|---|---:|---:|---:|")
+        for n in csizes:
+            c = counters[n]
+            out.append(f"| {n // 1000}K | {c['mean_neighbours']:.1f} | {c['edge_zone']:.0f} | {c['edge_zone'] / n:.3f} |")
+        out.append("")
+        out.append("| stage | work measure | slope of log t vs log work | slope of log work vs log #V |")
+        out.append("|---|---|---|---|")
+        for s in stages:
+            if s not in WORK:
+                continue
+            pts = [(work(WORK[s], n, counters[n]["mean_neighbours"], counters[n]["edge_zone"]), runs[(s, n)])
+                   for n in csizes if (s, n) in runs]
+            wpts = [(n, work(WORK[s], n, counters[n]["mean_neighbours"], counters[n]["edge_zone"])) for n in csizes]
+            out.append(f"| {LABELS[s]} | {WORK[s]} | {slope(pts):.2f} | {slope(wpts):.2f} |")
     return "\n".join(out) + "\n"
 
 
@@ -121,14 +159,14 @@ def main():
     ap.add_argument("--plot")
     a = ap.parse_args()
     try:
-        context, runs = load(a.json)
+        context, runs, counters = load(a.json)
     except (OSError, ValueError, KeyError) as e:
         print(f"bench_table.py: {a.json}: {e}", file=sys.stderr)
         return 1
     if not runs:
         print(f"bench_table.py: {a.json}: no pipeline benchmark results found", file=sys.stderr)
         return 1
-    md = markdown(context, runs)
+    md = markdown(context, runs, counters)
     if a.md:
         with open(a.md + ".tmp", "w") as f:
             f.write(md)

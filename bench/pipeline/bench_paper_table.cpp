@@ -1,6 +1,7 @@
 // Google Benchmark reproduction of the paper's runtime table (Table tab:time): each stage of the
 // pipeline on the built-in block model at #V = 10K, 30K, 50K, 70K, 100K points (0.5% noise, seeded),
-// plus 250K, 500K, 1M when RFEPS_BENCH_LARGE=1. Every stage's input is produced by the previous
+// plus 250K, 500K, 1M when RFEPS_BENCH_LARGE=1. RFEPS_BENCH_NOISE=<level> changes the noise level
+// (fraction of the bounding-box diagonal, e.g. 0 for clean input; default 0.005). Every stage's input is produced by the previous
 // stages once per size, outside the timed region, so each figure times one stage alone:
 //   T1 denoise (step 1), T2 edge zone (step 2), T3 normal regularization (step 3),
 //   T4 point refinement (step 4, with the re-estimation of off-edge normals that consolidate()
@@ -19,6 +20,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -30,7 +32,21 @@ namespace {
 using namespace rfeps;
 using namespace rfeps::pipeline;
 
-constexpr double kNoiseLevel = 0.005;  // 0.5% of the bounding-box diagonal, as the paper's runs
+/// Noise level (fraction of the bounding-box diagonal): 0.5% as the paper's runs, or RFEPS_BENCH_NOISE.
+double noise_level() {
+  static const double level = [] {
+    const char* v = std::getenv("RFEPS_BENCH_NOISE");
+    if (!v || !*v) return 0.005;
+    char* end = nullptr;
+    const double x = std::strtod(v, &end);
+    if (end == v || *end != '\0' || !(x >= 0 && x < 1)) {
+      std::fprintf(stderr, "rfeps_bench_paper_table: RFEPS_BENCH_NOISE='%s' is not a noise level in [0,1)\n", v);
+      std::exit(2);
+    }
+    return x;
+  }();
+  return level;
+}
 constexpr std::uint64_t kSeed = 1;
 
 /// Inputs of every stage for one size: steps 0-5 in the normalized frame (as consolidate() runs
@@ -58,7 +74,7 @@ const StageInputs& inputs(std::size_t n) {
   StageInputs& s = *slot;
   const gt::ShapeModel m = gt::make_shape("block");
   gt::SurfaceSamples smp = gt::sample_surface(m.mesh, n, kSeed);
-  gt::add_gaussian_noise(smp.P, gt::noise_sigma(kNoiseLevel, m.mesh.V), kSeed ^ 0x6e6f697365ULL);  // as `rfeps run`
+  gt::add_gaussian_noise(smp.P, gt::noise_sigma(noise_level(), m.mesh.V), kSeed ^ 0x6e6f697365ULL);  // as `rfeps run`
   s.raw.P = std::move(smp.P);
   s.raw.N = std::move(smp.N);
 
@@ -99,6 +115,7 @@ void T2_edge_zone(benchmark::State& st) {
   const EdgeZoneParams p;
   for (auto _ : st) benchmark::DoNotOptimize(edge_zone(s.d.P, s.d.N, s.nbr.nb, p));
   st.counters["edge_zone"] = static_cast<double>(s.ez.count);
+  st.counters["edge_zone_fraction"] = static_cast<double>(s.ez.count) / static_cast<double>(s.P.rows());
 }
 
 void T3_normal_regularization(benchmark::State& st) {
@@ -132,6 +149,7 @@ void T5_edge_points(benchmark::State& st) {
   const EdgePointsParams p;
   for (auto _ : st)
     benchmark::DoNotOptimize(generate_edge_points(s.rp.P, s.N4, s.nbr.nb, s.ez.in_zone, s.nbr.delta, p));
+  st.counters["edge_zone"] = static_cast<double>(s.ez.count);
 }
 
 void SPR_base_surface(benchmark::State& st) {
@@ -195,6 +213,7 @@ int main(int argc, char** argv) {
     for (std::int64_t n : sizes) b->Arg(n);
     b->UseRealTime()->Unit(benchmark::kMillisecond);
   }
+  benchmark::AddCustomContext("noise_level", std::to_string(noise_level()));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
