@@ -141,6 +141,7 @@ pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::
   ObjectReader r(j, path);
   r.boolean("normalize", p.normalize);
   r.boolean("renormalize_after_refinement", p.renormalize_after_refinement);
+  r.boolean("spatial_order", p.spatial_order);
   section(r, "neighbourhood", [&](ObjectReader& s) {
     s.number("radius", p.neighbourhood.radius);
     s.integer("spacing_k", p.neighbourhood.spacing_k);
@@ -206,6 +207,7 @@ json consolidation_to_json(const pipeline::ConsolidationParams& p) {
   json j;
   j["normalize"] = p.normalize;
   j["renormalize_after_refinement"] = p.renormalize_after_refinement;
+  j["spatial_order"] = p.spatial_order;
   j["neighbourhood"] = {{"radius", p.neighbourhood.radius},
                         {"spacing_k", p.neighbourhood.spacing_k},
                         {"min_points", p.neighbourhood.min_points}};

@@ -1,6 +1,7 @@
 add_library(rfeps_core
   types.cpp
   mesh_topology.cpp
+  spatial_order.cpp
   knn.cpp
   spacing.cpp
   normalize.cpp

@@ -2,7 +2,11 @@
 
 #include "core/errors.h"
 #include "core/normalize.h"
+#include "core/spatial_order.h"
 #include "core/stopwatch.h"
+
+#include <algorithm>
+#include <vector>
 
 namespace rfeps::pipeline {
 
@@ -32,14 +36,22 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
 
   Similarity sim;
   Points P;
+  Points N_sorted;          // the input normals in processing order (when spatial_order)
+  std::vector<int> order;  // order[k] = input row processed k-th (empty: the input order)
   NeighbourhoodResult nbr;
   {
     ScopedTimer t(T.t0);
     if (params.normalize) sim = fit_normalization(cloud.P, Normalization::UnitCube);
     P = cloud.P;
     sim.apply(P);
+    if (params.spatial_order) {
+      order = morton_order(P);
+      P = permute_rows(P, order);
+      N_sorted = permute_rows(cloud.N, order);
+    }
     nbr = build_neighbourhoods(P, params.neighbourhood);
   }
+  const Points& input_normals = order.empty() ? cloud.N : N_sorted;
   res.delta_normalized = nbr.delta;
   res.delta = nbr.delta * sim.scale;
   res.radius = nbr.r * sim.scale;
@@ -49,7 +61,7 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   DenoiseResult d;
   {
     ScopedTimer t(T.t1);
-    d = denoise(P, nbr.nb, nbr.delta, params.denoise, cloud.N);
+    d = denoise(P, nbr.nb, nbr.delta, params.denoise, input_normals);
   }
   res.components = d.components;
   res.denoise_iterations = d.iterations;
@@ -100,6 +112,27 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   res.edge_points_dropped = ep.dropped;
 
   const Eigen::Index n = P.rows(), m = ep.P.rows();
+  if (!order.empty()) {  // back to the input order; edge points ordered by their source's input row
+    rp.P = unpermute_rows(rp.P, order);
+    nr.N = unpermute_rows(nr.N, order);
+    res.step1_normals = unpermute_rows(res.step1_normals, order);
+    std::vector<std::uint8_t> zone(ez.in_zone.size());
+    for (std::size_t k = 0; k < order.size(); ++k) zone[static_cast<std::size_t>(order[k])] = ez.in_zone[k];
+    ez.in_zone = std::move(zone);
+    std::vector<int> by_source(static_cast<std::size_t>(m));
+    for (std::size_t e = 0; e < by_source.size(); ++e) {
+      ep.source[e] = order[static_cast<std::size_t>(ep.source[e])];
+      by_source[e] = static_cast<int>(e);
+    }
+    std::stable_sort(by_source.begin(), by_source.end(), [&](int a, int b) {
+      return ep.source[static_cast<std::size_t>(a)] < ep.source[static_cast<std::size_t>(b)];
+    });
+    ep.P = permute_rows(ep.P, by_source);
+    ep.N = permute_rows(ep.N, by_source);
+    std::vector<int> src(by_source.size());
+    for (std::size_t e = 0; e < src.size(); ++e) src[e] = ep.source[static_cast<std::size_t>(by_source[e])];
+    ep.source = std::move(src);
+  }
   res.cloud.P.resize(n + m, 3);
   res.cloud.N.resize(n + m, 3);
   res.cloud.P.topRows(n) = rp.P;

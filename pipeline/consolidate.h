@@ -28,6 +28,11 @@ struct ConsolidationParams {
   /// refined positions (oriented as before) for step 5 (our deviation; false = the paper, where
   /// step 5 uses the step-1 normals of off-edge neighbours).
   bool renormalize_after_refinement = true;
+  /// Process the points in Morton (Z-curve) order (core/spatial_order.h) for cache locality; the
+  /// outputs come back in the input order (edge points ordered by their source point). A memory
+  /// layout choice, not a change of the method: results differ from `false` only by floating-point
+  /// round-off of sums taken in another order and by ties broken by index.
+  bool spatial_order = true;
   NeighbourhoodParams neighbourhood;                 ///< step 0: delta, r-balls
   DenoiseParams denoise;                             ///< step 1
   EdgeZoneParams edge_zone;                          ///< step 2

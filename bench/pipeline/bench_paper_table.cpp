@@ -11,6 +11,7 @@
 // Wall time (UseRealTime), milliseconds. Run via scripts/bench_paper_table.sh.
 #include "core/normalize.h"
 #include "core/spacing.h"
+#include "core/spatial_order.h"
 #include "gt/sampling.h"
 #include "gt/shapes.h"
 #include "pipeline/consolidate.h"
@@ -82,6 +83,11 @@ const StageInputs& inputs(std::size_t n) {
   s.P = s.raw.P;
   fit_normalization(s.P, Normalization::UnitCube).apply(s.P);
   s.N0 = s.raw.N;
+  if (p.spatial_order) {  // the processing order consolidate() uses (core/spatial_order.h)
+    const std::vector<int> order = morton_order(s.P);
+    s.P = permute_rows(s.P, order);
+    s.N0 = permute_rows(s.N0, order);
+  }
   s.nbr = build_neighbourhoods(s.P, p.neighbourhood);
   s.d = denoise(s.P, s.nbr.nb, s.nbr.delta, p.denoise, s.N0);
   s.ez = edge_zone(s.d.P, s.d.N, s.nbr.nb, p.edge_zone);

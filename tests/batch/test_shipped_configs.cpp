@@ -54,6 +54,12 @@ TEST(ShippedConfigs, ExperimentsParseAndExpand) {
   const Experiment noise = load_experiment(kConfigs + "experiments/noise_sweep.json");
   EXPECT_EQ(expand_cases(smoke, noise).size(), 2u * 8u * 4u);
 
+  const Experiment rvd = load_experiment(kConfigs + "experiments/rpd_vs_rvd.json");
+  ASSERT_EQ(rvd.methods.size(), 2u);
+  EXPECT_EQ(expand_cases(smoke, rvd).size(), 2u * 4u * 2u);
+  const Experiment depth = load_experiment(kConfigs + "experiments/spr_depth.json");
+  EXPECT_EQ(expand_cases(smoke, depth).size(), 2u * 2u * 3u);  // default + depth 7 + depth 8
+
   const Experiment sm = load_experiment(kConfigs + "experiments/smoke.json");
   EXPECT_EQ(sm.n_points, 5000u);
   const std::vector<Case> cases = expand_cases(smoke, sm);

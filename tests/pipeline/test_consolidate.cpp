@@ -120,6 +120,27 @@ TEST(Consolidate, IndependentOfTheThreadCount) {
   EXPECT_EQ((one.cloud.N - two.cloud.N).cwiseAbs().maxCoeff(), 0.0);
 }
 
+// The Morton processing order is a memory layout: the outputs come back in the input order, and a
+// noisy 5K L-block gives the same labels and, up to round-off, the same positions and normals as the
+// input order.
+TEST(Consolidate, SpatialOrderChangesOnlyTheLayout) {
+  const test::SampledShape s = test::sample(test::lblock(), 5000, 0.005, 12);
+  PointCloud in;
+  in.P = s.cloud.P;
+  ConsolidationParams p;
+  p.spatial_order = false;
+  const ConsolidationResult a = consolidate(in, p);
+  p.spatial_order = true;
+  const ConsolidationResult b = consolidate(in, p);
+  ASSERT_EQ(a.cloud.P.rows(), b.cloud.P.rows());
+  EXPECT_EQ(a.cloud.labels, b.cloud.labels);
+  EXPECT_EQ(a.edge_zone_points, b.edge_zone_points);
+  const double tol = 1e-6 * a.delta;
+  EXPECT_LT((a.cloud.P - b.cloud.P).cwiseAbs().maxCoeff(), tol);
+  EXPECT_LT((a.cloud.N - b.cloud.N).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((a.step1_normals - b.step1_normals).cwiseAbs().maxCoeff(), 1e-6);
+}
+
 TEST(Consolidate, PerturbationFlipsBeforeTheEdgeZone) {
   const test::SampledShape s = test::sample(test::cube(), 4000, 0.0, 2);
   PointCloud in;
