@@ -55,7 +55,21 @@ CaseInput prepare_case_input(const batch::Case& c, const std::string& case_dir) 
   return in;
 }
 
-json execute_case(const batch::Case& c, const std::string& case_dir) {
+std::string consolidation_key(const batch::Case& c) {
+  const json consolidation_section =
+      c.config.is_object() && c.config.contains("consolidation") ? c.config["consolidation"] : json::object();
+  const json def = {{"kind", "consolidation"},
+                    {"format_version", batch::kCaseFormatVersion},
+                    {"model", c.model.identity()},
+                    {"n_points", c.n_points},
+                    {"noise", c.noise},
+                    {"seed", c.seed},
+                    {"method", c.method.consolidation},
+                    {"config", consolidation_section}};
+  return batch::hash_definition(def);
+}
+
+json execute_case(const batch::Case& c, const std::string& case_dir, ConsolidationMemo* memo) {
   const CaseInput in = prepare_case_input(c, case_dir);
   json r;
   r["input"] = {{"file", "input.ply"},
@@ -80,7 +94,16 @@ json execute_case(const batch::Case& c, const std::string& case_dir) {
   const config::PipelineConfig cfg = config::pipeline_config_from_json(cfg_json, "case " + c.id);
   GroundTruthRef gt{&in.gt_mesh, &in.gt_features, "", in.feature_source};
   if (c.model.kind == batch::ModelSpec::Kind::Mesh) gt.mesh_file = c.model.path;
-  json p = run_pipeline(in.cloud, cfg, in.has_ground_truth ? &gt : nullptr, case_dir);
+  json p;
+  if (memo) {
+    const std::string key = consolidation_key(c);
+    const ConsolidationMemo::Entry e =
+        memo->get(key, [&] { return SharedConsolidation{run_consolidation(in.cloud, cfg), c.id}; });
+    p = run_pipeline(in.cloud, cfg, in.has_ground_truth ? &gt : nullptr, case_dir, &e.value->stage);
+    p["consolidation_reuse"] = {{"key", key}, {"reused", !e.computed}, {"computed_in", e.value->computed_in}};
+  } else {
+    p = run_pipeline(in.cloud, cfg, in.has_ground_truth ? &gt : nullptr, case_dir);
+  }
   p["times"]["input_s"] = in.seconds;
   r.merge_patch(p);
   r["stages"] = json::array({"input", "consolidation", "reconstruction"});
@@ -88,6 +111,13 @@ json execute_case(const batch::Case& c, const std::string& case_dir) {
   return r;
 }
 
-batch::Executor make_case_executor() { return {kExecutorVersion, execute_case}; }
+batch::Executor make_case_executor(std::shared_ptr<ConsolidationMemo> memo) {
+  if (!memo) memo = std::make_shared<ConsolidationMemo>();
+  batch::Executor ex;
+  ex.version = kExecutorVersion;
+  ex.run = [memo](const batch::Case& c, const std::string& dir) { return execute_case(c, dir, memo.get()); };
+  ex.group_key = consolidation_key;
+  return ex;
+}
 
 }  // namespace rfeps::app

@@ -11,12 +11,14 @@
 /// finished cases of an older executor are recomputed.
 
 #include "batch/cases.h"
+#include "app/pipeline_run.h"
 #include "batch/runner.h"
 #include "core/types.h"
 
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
 namespace rfeps::app {
@@ -49,14 +51,37 @@ struct CaseInput {
 /// cloud's bounding-box diagonal. Throws IoError / InvalidInputError from the readers.
 CaseInput prepare_case_input(const batch::Case& c, const std::string& case_dir);
 
+/// The consolidation stage of one case with the case that computed it (what the executor's
+/// per-worker memo holds).
+struct SharedConsolidation {
+  ConsolidationStage stage;
+  std::string computed_in;  ///< id of the case that computed it
+};
+using ConsolidationMemo = batch::WorkerMemo<SharedConsolidation>;
+
+/// Content key of the consolidation of `c`: FNV-1a 64 (16 hex digits) of the canonical JSON of
+/// everything it depends on: the model identity (with file content hashes), n_points, noise,
+/// seed, the consolidation method and the resolved `consolidation` config section. The
+/// reconstruction method and section, the evaluation and the robustness/parameter-set names do
+/// not enter (two cases that differ only there share one consolidation).
+std::string consolidation_key(const batch::Case& c);
+
 /// Runs one case (see the file comment) and returns its result object for case.json:
 /// `input` (file, points, noise level and sigma, normals), `ground_truth` (source, vertex/face
 /// counts, feature curves and length), `seeds` (sample, noise), `times` (seconds per stage),
 /// `stages` (the stages that ran). No metrics until the evaluation is wired in.
-nlohmann::json execute_case(const batch::Case& c, const std::string& case_dir);
+/// With a `memo`, the consolidation is taken from it when this worker thread computed the same
+/// consolidation_key last (else computed and stored); the result then carries
+/// `consolidation_reuse` {key, reused, computed_in} and, for a reused stage, the times and counts
+/// of the case that computed it (so `times.consolidation` is always the measured wall time of
+/// the consolidation itself). The numbers are the same as without the memo.
+nlohmann::json execute_case(const batch::Case& c, const std::string& case_dir, ConsolidationMemo* memo = nullptr);
 
-/// execute_case with kExecutorVersion, for batch::run_batch.
-batch::Executor make_case_executor();
+/// execute_case with kExecutorVersion, for batch::run_batch, with a consolidation memo (a new one
+/// when `memo` is null) and group_key = consolidation_key, so the cases of one consolidation run
+/// on one worker in sequence and the consolidation is computed once per run of a batch (a
+/// resumed batch recomputes it once for the cases of that key still to run).
+batch::Executor make_case_executor(std::shared_ptr<ConsolidationMemo> memo = nullptr);
 
 /// Throws InvalidInputError unless `name` is a built-in shape (used to validate manifests).
 void check_builtin_shape(const std::string& name);

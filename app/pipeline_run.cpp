@@ -3,6 +3,7 @@
 #include "baselines/normals.h"
 #include "baselines/registry.h"
 #include "core/errors.h"
+#include "core/spacing.h"
 #include "core/io.h"
 #include "core/stopwatch.h"
 #include "eval/report.h"
@@ -20,35 +21,27 @@ namespace {
 
 /// Normals for methods that need them and inputs without: PCA + consistent orientation, as the
 /// paper does for the methods it compares against.
-void ensure_normals(PointCloud& cloud, json& out) {
+void ensure_normals(PointCloud& cloud, json& times) {
   if (cloud.has_normals()) return;
   const baselines::NormalResult n = baselines::estimate_oriented_normals(cloud.P);
   cloud.N = n.N;
-  out["times"]["normals"] = n.seconds;
+  times["normals"] = n.seconds;
 }
 
 }  // namespace
 
-json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, const GroundTruthRef* gt,
-                  const std::string& out_dir) {
-  namespace fs = std::filesystem;
-  const Stopwatch total;
-  json out;
-  out["methods"] = {{"consolidation", cfg.consolidation_method}, {"reconstruction", cfg.reconstruction_method}};
-  out["times"] = json::object();
-  const baselines::MethodRegistry registry = baselines::MethodRegistry::with_baselines();
-
-  // --- consolidation
-  PointCloud consolidated;
+ConsolidationStage run_consolidation(const PointCloud& input, const config::PipelineConfig& cfg) {
+  ConsolidationStage st;
+  st.times = json::object();
   const std::string& cm = cfg.consolidation_method;
   if (cm == "rfeps") {
-    const pipeline::ConsolidationResult r = pipeline::consolidate(input, cfg.consolidation);
-    consolidated = r.cloud;
-    out["times"].update({{"t0", r.times.t0}, {"t1", r.times.t1}, {"t2", r.times.t2}, {"t3", r.times.t3},
-                         {"t4", r.times.t4}, {"t5", r.times.t5}, {"consolidation", r.times.total()}});
-    out["consolidation"] = {{"input_points", r.input_points}, {"edge_zone_points", r.edge_zone_points},
-                            {"thin_rejected", r.thin_rejected}, {"edge_points", r.edge_points},
-                            {"delta", r.delta}, {"radius", r.radius}, {"components", r.components}};
+    pipeline::ConsolidationResult r = pipeline::consolidate(input, cfg.consolidation);
+    st.cloud = std::move(r.cloud);
+    st.times = {{"t0", r.times.t0}, {"t1", r.times.t1}, {"t2", r.times.t2}, {"t3", r.times.t3},
+                {"t4", r.times.t4}, {"t5", r.times.t5}, {"consolidation", r.times.total()}};
+    st.info = {{"input_points", r.input_points}, {"edge_zone_points", r.edge_zone_points},
+               {"thin_rejected", r.thin_rejected}, {"edge_points", r.edge_points},
+               {"delta", r.delta}, {"radius", r.radius}, {"components", r.components}};
   } else {
     // The paper gives every method the same information: positions only. Input normals (the
     // exact sample normals of synthetic runs) are dropped; methods that need normals get PCA +
@@ -57,14 +50,33 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     in.P = input.P;
     const Stopwatch sw;
     if (cm == "none") {
-      consolidated = std::move(in);
+      st.cloud = std::move(in);
     } else {
-      consolidated = registry.consolidation(cm, cfg.consolidation_method_params, "methods.consolidation")(in).cloud;
+      const baselines::MethodRegistry registry = baselines::MethodRegistry::with_baselines();
+      st.cloud = registry.consolidation(cm, cfg.consolidation_method_params, "methods.consolidation")(in).cloud;
     }
-    out["times"]["consolidation"] = sw.seconds();
-    out["consolidation"] = {{"input_points", input.size()}, {"output_points", consolidated.size()}};
+    st.times["consolidation"] = sw.seconds();
+    st.info = {{"input_points", input.size()}, {"output_points", st.cloud.size()}};
   }
-  ensure_normals(consolidated, out);
+  ensure_normals(st.cloud, st.times);
+  return st;
+}
+
+json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, const GroundTruthRef* gt,
+                  const std::string& out_dir, const ConsolidationStage* precomputed) {
+  namespace fs = std::filesystem;
+  const Stopwatch total;
+  json out;
+  out["methods"] = {{"consolidation", cfg.consolidation_method}, {"reconstruction", cfg.reconstruction_method}};
+  const baselines::MethodRegistry registry = baselines::MethodRegistry::with_baselines();
+
+  // --- consolidation (or the stage computed for another case of the same input and config)
+  ConsolidationStage own;
+  if (!precomputed) own = run_consolidation(input, cfg);
+  const ConsolidationStage& stage = precomputed ? *precomputed : own;
+  const PointCloud& consolidated = stage.cloud;
+  out["times"] = stage.times;
+  out["consolidation"] = stage.info;
   write_point_cloud((fs::path(out_dir) / "consolidated.ply").string(), consolidated);
 
   // --- reconstruction
@@ -82,11 +94,13 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
                              {"holes_unfilled", r.repair.holes_unfilled}, {"feature_lines", r.features.size()},
                              {"delta", r.delta}};
   } else if (rm == "spr") {
-    double delta = cfg.reconstruction.delta;
+    // delta 0 = automatic, as in pipeline::reconstruct (the spacing of the cloud reconstructed).
+    const double delta =
+        cfg.reconstruction.delta > 0 ? cfg.reconstruction.delta : average_spacing(consolidated.P, 6);
     pipeline::BaseSurfaceResult b = pipeline::base_surface(consolidated, cfg.reconstruction.base, delta);
     mesh = std::move(b.mesh);
     out["times"].update({{"spr", b.seconds}, {"reconstruction", b.seconds}});
-    out["reconstruction"] = {{"removed_components", b.removed_components}};
+    out["reconstruction"] = {{"removed_components", b.removed_components}, {"delta", delta}};
   } else {
     const baselines::ReconstructionOutput o =
         registry.reconstruction(rm, cfg.reconstruction_method_params, "methods.reconstruction")(consolidated);

@@ -20,6 +20,21 @@ struct GroundTruthRef {
   std::string feature_source;  ///< "builtin", "abc_yml:...", "dihedral:30", ...
 };
 
+/// The consolidation stage of a run: what the reconstruction methods start from. It depends only
+/// on the input cloud, `cfg.consolidation_method`, its params and `cfg.consolidation`, so one
+/// stage can serve every reconstruction method of the same input (the batch executor reuses it).
+struct ConsolidationStage {
+  PointCloud cloud;      ///< consolidated points (labels for rfeps), with PCA normals when the method gives none
+  nlohmann::json times;  ///< seconds: t0..t5 (rfeps), `consolidation` (the method), `normals` (when estimated)
+  nlohmann::json info;   ///< the report's `consolidation` object (counts, delta, ...)
+};
+
+/// Runs the consolidation method of `cfg` on `input` (rfeps: pipeline::consolidate; "none": the
+/// positions as given; a baseline: baselines::MethodRegistry). Baselines get positions only;
+/// methods without normals get PCA + consistently oriented normals. Throws on invalid input or an
+/// unknown method.
+ConsolidationStage run_consolidation(const PointCloud& input, const config::PipelineConfig& cfg);
+
 /// Runs the methods of `cfg` on `input` and writes into `out_dir` (which must exist):
 /// `consolidated.ply` (label property: 0 off-edge, 1 edge zone, 2 edge point), `mesh.ply`,
 /// `feature_lines.obj` (RPD/RVD only). Returns a JSON object with `methods`, `times`
@@ -27,7 +42,10 @@ struct GroundTruthRef {
 /// `consolidation` (counts, delta), `reconstruction` (counts, repair, valid) and, with a ground
 /// truth, the evaluation keys of eval/REPORT_SCHEMA.md (`metrics`, `ceiling`, `settings`,
 /// `mesh_health`, `flags`, `edge_samples`). Throws on invalid input or an unknown method.
+/// With `consolidated` given, its stage is used instead of running run_consolidation (it must be
+/// the stage of the same input and config; its times and info are copied into the report).
 nlohmann::json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg,
-                            const GroundTruthRef* gt, const std::string& out_dir);
+                            const GroundTruthRef* gt, const std::string& out_dir,
+                            const ConsolidationStage* consolidated = nullptr);
 
 }  // namespace rfeps::app

@@ -33,7 +33,10 @@ struct Rec {
   std::size_t order_model = 0, order_set = 0, order_robustness = 0, order_method = 0;
   std::map<std::string, double> metrics, ceiling;
   bool has_health = false, closed_manifold = false, single_component = false;
+  double components = -1, boundary_edges = -1, nonmanifold_edges = -1;  ///< -1: not recorded
   double wall_s = -1;
+  double consolidation_s = -1, normals_s = -1, reconstruction_s = -1;  ///< times.*, -1: not recorded
+  bool consolidation_reused = false;  ///< consolidation_reuse.reused: times copied from another case
   json settings;
   std::string experiment, dataset;
   std::string method() const { return consolidation + "+" + reconstruction; }
@@ -98,12 +101,31 @@ Rec flatten(const json& r) {
     x.has_health = true;
     const json* closed = find(*h, "closed");
     const json* manifold = find(*h, "manifold");
-    const json* comps = find(*h, "components");
+    const json* comps = find(*h, "n_components");  // eval/REPORT_SCHEMA.md
+    if (!comps) comps = find(*h, "components");
     x.closed_manifold = closed && closed->is_boolean() && closed->get<bool>() && manifold &&
                         manifold->is_boolean() && manifold->get<bool>();
     x.single_component = comps && comps->is_number() && comps->get<double>() == 1;
+    const auto count = [&](const char* key) {
+      const json* v = find(*h, key);
+      return v && v->is_number() ? v->get<double>() : -1.0;
+    };
+    x.components = comps && comps->is_number() ? comps->get<double>() : -1.0;
+    x.boundary_edges = count("n_boundary_edges");
+    x.nonmanifold_edges = count("n_nonmanifold_edges");
   }
   if (const json* w = find(r, "wall_time_s"); w && w->is_number()) x.wall_s = w->get<double>();
+  if (const json* t = find(r, "times"); t && t->is_object()) {
+    const auto time = [&](const char* key) {
+      const json* v = find(*t, key);
+      return v && v->is_number() ? v->get<double>() : -1.0;
+    };
+    x.consolidation_s = time("consolidation");
+    x.normals_s = time("normals");
+    x.reconstruction_s = time("reconstruction");
+  }
+  if (const json* u = find(r, "consolidation_reuse"))
+    if (const json* v = find(*u, "reused"); v && v->is_boolean()) x.consolidation_reused = v->get<bool>();
   if (const json* s = find(r, "settings")) x.settings = *s;
   x.experiment = str_or(r, "experiment", "?");
   x.dataset = str_or(r, "dataset", "?");
@@ -285,6 +307,143 @@ json relative_tables(const std::vector<Rec>& recs, const std::vector<RowKey>& ro
   return out;
 }
 
+/// Median of `v` (mean of the two middle values for an even count); nullopt when empty.
+std::optional<double> median(std::vector<double> v) {
+  if (v.empty()) return std::nullopt;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+json opt_json(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+std::string opt_cell(const std::optional<double>& v, bool integer = false) {
+  if (!v) return "-";
+  if (integer && *v == std::floor(*v)) return std::to_string(static_cast<long long>(*v));
+  return fixed3(*v);
+}
+
+/// The paper's consolidation columns and reconstruction rows (tab:quantitative_noisefree).
+const std::pair<const char*, const char*> kPaperConsolidations[] = {
+    {"none", "w.o."}, {"rimls", "RIMLS"}, {"ear", "EAR"}, {"rfeps", "Ours"}};
+struct PaperRow {
+  std::string label;
+  std::vector<std::string> reconstructions;  ///< the first one with records is used per column
+};
+
+/// Is `r` in the paper layouts: the reference parameter set, no perturbation.
+bool in_paper_layout(const Rec& r) {
+  return r.set == "default" && (r.robustness.empty() || r.robustness == "none");
+}
+
+/// tab:quantitative_noisefree: per noise level, rows = reconstruction methods, columns = the
+/// consolidation methods for each of CD x1e4, F1, NC, ECD x1e2, EF1, plus the GT-vs-GT ceiling.
+json paper_noisefree_tables(const std::vector<Rec>& recs, const std::vector<double>& noises, std::size_t n_models,
+                            std::ostringstream& md) {
+  std::vector<const Rec*> sel;
+  std::set<std::string> combos;
+  for (const Rec& r : recs)
+    if (in_paper_layout(r)) {
+      sel.push_back(&r);
+      combos.insert(r.method());
+    }
+  if (combos.size() < 2) return nullptr;
+  // Columns: the paper's four, then any other consolidation in the experiment's order.
+  std::vector<std::pair<std::string, std::string>> cols;
+  for (const auto& [name, label] : kPaperConsolidations) cols.emplace_back(name, label);
+  std::vector<std::string> recons;
+  for (const Rec* r : sel) {
+    bool known = false;
+    for (const auto& c : cols) known = known || c.first == r->consolidation;
+    if (!known) cols.emplace_back(r->consolidation, r->consolidation);
+    if (std::find(recons.begin(), recons.end(), r->reconstruction) == recons.end()) recons.push_back(r->reconstruction);
+  }
+  const auto has = [&](const std::string& cons, const std::string& recon) {
+    for (const Rec* r : sel)
+      if (r->ok && r->consolidation == cons && r->reconstruction == recon) return true;
+    return false;
+  };
+  std::vector<PaperRow> rows = {{"GD", {"gd"}}, {"RIMLS", {"rimls"}}, {"SPR", {"spr"}}, {"RVD/RPD", {"rpd", "rvd"}}};
+  bool rvd_ablation = false;  // some consolidation has both: its RVD gets a row of its own
+  for (const auto& c : cols) rvd_ablation = rvd_ablation || (has(c.first, "rpd") && has(c.first, "rvd"));
+  if (rvd_ablation) rows.push_back({"RVD (zero weights)", {"rvd"}});
+  for (const std::string& rc : recons)
+    if (rc != "gd" && rc != "rimls" && rc != "spr" && rc != "rpd" && rc != "rvd") rows.push_back({rc, {rc}});
+  // The reconstruction a cell uses: the first of the row's list with records for that column;
+  // the ablation row only for consolidations that have both rpd and rvd.
+  const auto pick = [&](const PaperRow& row, const std::string& cons) -> std::string {
+    if (row.label == "RVD (zero weights)") return has(cons, "rpd") && has(cons, "rvd") ? "rvd" : "";
+    for (const std::string& rc : row.reconstructions)
+      if (has(cons, rc)) return rc;
+    return "";
+  };
+  const double scale[] = {1e4, 1, 1, 1e2, 1};
+  const char* const names[] = {"CD x1e4", "F1", "NC", "ECD x1e2", "EF1"};
+  const auto keep_layout = [](const Rec& r) { return in_paper_layout(r); };
+  json ceiling = json::object();
+  std::vector<std::string> ceiling_cells;
+  for (std::size_t i = 0; i < 5; ++i) {
+    const Agg a = aggregate(recs, keep_layout, kReconMetrics[i], true);
+    ceiling[kReconMetrics[i]] = agg_json(a);
+    ceiling_cells.push_back(cell(a, scale[i], n_models));
+  }
+  json out = {{"consolidations", json::array()}, {"ceiling", ceiling}, {"by_noise", json::array()}};
+  for (const auto& c : cols) out["consolidations"].push_back({{"method", c.first}, {"label", c.second}});
+  md << "\n## Reconstruction x consolidation (paper layout, tab:quantitative_noisefree)\n\n"
+        "Parameter set \"default\", no perturbation. Columns per metric: ";
+  for (std::size_t j = 0; j < cols.size(); ++j)
+    md << (j ? ", " : "") << cols[j].second << " = " << (cols[j].first == "none" ? "none (raw input)" : cols[j].first);
+  md << ". Row RVD/RPD: `rpd` where the consolidation has it (ours), else `rvd` (the baselines give no edge "
+        "points, so RPD = RVD)";
+  if (rvd_ablation) md << "; row RVD (zero weights): the RVD ablation of the consolidations that have both";
+  md << ". The GT-vs-GT row is the ceiling of each metric (two independent samplings of the ground truth; "
+        "the same for every column).\n";
+  for (double nz : noises) {
+    json jrows = json::array();
+    std::ostringstream t;
+    bool any = false;
+    for (const PaperRow& row : rows) {
+      std::vector<std::string> cells = {md_escape(row.label)};
+      json jcells = json::array();
+      std::vector<std::vector<std::string>> by_metric(5);
+      bool row_any = false;
+      for (const auto& c : cols) {
+        const std::string rc = pick(row, c.first);
+        json jm = json::object();
+        for (std::size_t i = 0; i < 5; ++i) {
+          Agg a;
+          if (!rc.empty())
+            a = aggregate(recs, [&](const Rec& r) {
+              return in_paper_layout(r) && r.consolidation == c.first && r.reconstruction == rc && r.noise == nz;
+            }, kReconMetrics[i], false);
+          row_any = row_any || a.mean.has_value();
+          jm[kReconMetrics[i]] = agg_json(a);
+          by_metric[i].push_back(cell(a, scale[i], n_models));
+        }
+        jcells.push_back({{"consolidation", c.first}, {"reconstruction", rc.empty() ? json(nullptr) : json(rc)},
+                          {"metrics", jm}});
+      }
+      for (const auto& m : by_metric) cells.insert(cells.end(), m.begin(), m.end());
+      jrows.push_back({{"row", row.label}, {"cells", jcells}});
+      if (!row_any) continue;
+      any = true;
+      table_row(t, cells);
+    }
+    out["by_noise"].push_back({{"noise", nz}, {"rows", jrows}});
+    if (!any) continue;
+    md << "\n### Noise " << noise_text(nz) << "\n\n";
+    std::vector<std::string> header = {"Method"};
+    for (const char* n : names)
+      for (const auto& c : cols) header.push_back(std::string(n) + " " + c.second);
+    table_header(md, header);
+    std::vector<std::string> crow = {"GT vs GT (ceiling)"};
+    for (std::size_t i = 0; i < 5; ++i)
+      for (std::size_t j = 0; j < cols.size(); ++j) crow.push_back(ceiling_cells[i]);
+    table_row(md, crow);
+    md << t.str();
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<json> collect_case_records(const std::vector<std::string>& dirs, std::vector<std::string>& unreadable) {
@@ -449,6 +608,8 @@ Report build_report(const std::vector<json>& records, const std::vector<std::str
         for (double nz : noises) cols.push_back(std::string(m[1] == 'e' ? "OECD" : "OCD") + " " + noise_text(nz));
       table_header(md, variant_cols(cols));
       md << t.str();
+      md << "\nOCD/OECD are measured on the consolidated cloud; for `none` (the paper's \"w.o.\") that is the raw "
+            "noisy input itself. The value of a consolidation is the same for all its reconstruction methods.\n";
     }
   }
 
@@ -511,6 +672,9 @@ Report build_report(const std::vector<json>& records, const std::vector<std::str
       md << t.str();
     }
   }
+
+  // ---- The paper's comparison layout (tab:quantitative_noisefree).
+  summary["paper_noisefree"] = paper_noisefree_tables(recs, noises, n_models, md);
 
   // ---- Ablation: each metric relative to the "default" set (tab:ablation).
   {
@@ -584,6 +748,106 @@ Report build_report(const std::vector<json>& records, const std::vector<std::str
     }
   }
 
+  // ---- Mesh health in detail, per method: how often watertight 2-manifolds, and how far from it.
+  {
+    json rows = json::array();
+    std::ostringstream t;
+    for (const RowKey& k : recon_rows) {
+      std::size_t n = 0, closed = 0, single = 0;
+      std::vector<double> comps, boundary, nonmanifold;
+      for (const Rec& r : recs) {
+        if (!r.ok || !r.has_health || r.method() != k.method || r.set != k.set || r.robustness != k.robustness) continue;
+        ++n;
+        closed += r.closed_manifold ? 1 : 0;
+        single += r.single_component ? 1 : 0;
+        if (r.components >= 0) comps.push_back(r.components);
+        if (r.boundary_edges >= 0) boundary.push_back(r.boundary_edges);
+        if (r.nonmanifold_edges >= 0) nonmanifold.push_back(r.nonmanifold_edges);
+      }
+      if (n == 0) continue;
+      const auto max_of = [](const std::vector<double>& v) {
+        return v.empty() ? std::optional<double>() : std::optional<double>(*std::max_element(v.begin(), v.end()));
+      };
+      rows.push_back({{"method", k.method}, {"parameter_set", k.set}, {"robustness", k.robustness},
+                      {"with_health", n}, {"closed_manifold", closed}, {"single_component", single},
+                      {"components", {{"median", opt_json(median(comps))}, {"max", opt_json(max_of(comps))}}},
+                      {"boundary_edges", {{"median", opt_json(median(boundary))}, {"max", opt_json(max_of(boundary))}}},
+                      {"nonmanifold_edges",
+                       {{"median", opt_json(median(nonmanifold))}, {"max", opt_json(max_of(nonmanifold))}}}});
+      table_row(t, variant_cells(k, {std::to_string(closed) + "/" + std::to_string(n),
+                                     std::to_string(single) + "/" + std::to_string(n), opt_cell(median(comps), true),
+                                     opt_cell(max_of(comps), true), opt_cell(median(boundary), true),
+                                     opt_cell(max_of(boundary), true), opt_cell(median(nonmanifold), true),
+                                     opt_cell(max_of(nonmanifold), true)}));
+    }
+    summary["mesh_health_detail"] = rows;
+    if (!rows.empty()) {
+      md << "\n## Mesh health per method (all noise levels)\n\n";
+      table_header(md, variant_cols({"Method", "closed 2-manifold", "1 component", "components median",
+                                     "components max", "boundary edges median", "boundary edges max",
+                                     "non-manifold edges median", "non-manifold edges max"}));
+      md << t.str();
+    }
+  }
+
+  // ---- Wall time per method, medians: consolidation (one value per computation: a reused
+  // consolidation carries the time of the case that computed it and is not counted again) and
+  // reconstruction (per case).
+  {
+    json cons_rows = json::array(), recon_rows_json = json::array();
+    std::ostringstream tc, tr;
+    for (const RowKey& k : ordered_rows(recs, true)) {
+      std::vector<double> cs, ns;
+      std::size_t reused = 0;
+      for (const Rec& r : recs) {
+        if (!r.ok || r.consolidation != k.method || r.set != k.set || r.robustness != k.robustness) continue;
+        if (r.consolidation_reused) {
+          ++reused;
+          continue;
+        }
+        if (r.consolidation_s >= 0) cs.push_back(r.consolidation_s);
+        if (r.normals_s >= 0) ns.push_back(r.normals_s);
+      }
+      if (cs.empty()) continue;
+      cons_rows.push_back({{"consolidation", k.method}, {"parameter_set", k.set}, {"robustness", k.robustness},
+                           {"computed", cs.size()}, {"reused", reused}, {"median_s", opt_json(median(cs))},
+                           {"normals_median_s", opt_json(median(ns))}});
+      table_row(tc, variant_cells(k, {std::to_string(cs.size()), std::to_string(reused), opt_cell(median(cs)),
+                                      opt_cell(median(ns))}));
+    }
+    for (const RowKey& k : recon_rows) {
+      std::vector<double> rs, ws;
+      for (const Rec& r : recs) {
+        if (!r.ok || r.method() != k.method || r.set != k.set || r.robustness != k.robustness) continue;
+        if (r.reconstruction_s >= 0) rs.push_back(r.reconstruction_s);
+        if (r.wall_s >= 0) ws.push_back(r.wall_s);
+      }
+      if (rs.empty() && ws.empty()) continue;
+      recon_rows_json.push_back({{"method", k.method}, {"parameter_set", k.set}, {"robustness", k.robustness},
+                                 {"cases", std::max(rs.size(), ws.size())},
+                                 {"reconstruction_median_s", opt_json(median(rs))},
+                                 {"case_wall_median_s", opt_json(median(ws))}});
+      table_row(tr, variant_cells(k, {std::to_string(std::max(rs.size(), ws.size())), opt_cell(median(rs)),
+                                      opt_cell(median(ws))}));
+    }
+    summary["times"] = {{"consolidation", cons_rows}, {"reconstruction", recon_rows_json}};
+    if (!cons_rows.empty() || !recon_rows_json.empty()) {
+      md << "\n## Wall time per method (medians, seconds)\n\n"
+            "Consolidation: one value per computation (cases that reused a consolidation computed for another "
+            "reconstruction method of the same input carry its time and are counted as reused); normals: PCA + "
+            "orientation for methods that give none. Reconstruction: the reconstruction method alone; case: the "
+            "whole case (input, consolidation unless reused, reconstruction, evaluation).\n\n";
+      if (!cons_rows.empty()) {
+        table_header(md, variant_cols({"Consolidation", "computed", "reused", "median s", "normals median s"}));
+        md << tc.str() << '\n';
+      }
+      if (!recon_rows_json.empty()) {
+        table_header(md, variant_cols({"Method", "cases", "reconstruction median s", "case median s"}));
+        md << tr.str();
+      }
+    }
+  }
+
   // ---- Failed cases.
   {
     json failed = json::array();
@@ -610,21 +874,37 @@ Report build_report(const std::vector<json>& records, const std::vector<std::str
       md << "\n" << duplicates.size() << " duplicate case record(s) (same id in several folders) were ignored.\n";
   }
 
-  // ---- Evaluation settings (every number carries its convention, METRICS.md).
+  // ---- Evaluation settings (every number carries its convention, METRICS.md). The normalization
+  // frame (center, scale) is per model; it is kept per model and left out of the grouping.
   {
     std::map<std::string, std::size_t> distinct;
     std::vector<std::string> first_seen;
+    json frames = json::object();
     for (const Rec& r : recs) {
       if (!r.ok || r.settings.is_null()) continue;
-      const std::string s = r.settings.dump();
+      json g = r.settings;
+      if (g.is_object()) {
+        json frame = json::object();
+        for (const char* k : {"normalization_center", "normalization_scale"})
+          if (g.contains(k)) {
+            frame[k] = g[k];
+            g.erase(k);
+          }
+        if (!frame.empty() && !frames.contains(r.model)) frames[r.model] = frame;
+      }
+      const std::string s = g.dump();
       if (distinct[s]++ == 0) first_seen.push_back(s);
     }
     json settings = json::array();
     for (const auto& s : first_seen) settings.push_back({{"settings", json::parse(s)}, {"cases", distinct[s]}});
     summary["settings"] = settings;
+    summary["normalization_by_model"] = frames;
     if (!first_seen.empty()) {
       md << "\n## Evaluation settings\n\n";
       for (const auto& s : first_seen) md << "- " << distinct[s] << " case(s): `" << s << "`\n";
+      if (!frames.empty())
+        md << "\nnormalization_center and normalization_scale are per model (the ground truth's frame) and left out "
+              "above; summary.json lists them under `normalization_by_model`.\n";
     }
   }
   return {summary, md.str()};

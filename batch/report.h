@@ -11,6 +11,16 @@
 /// divides the dataset mean of each set by that of the "default" set over the models that have
 /// both (paper Table tab:ablation), per method, robustness option and noise level; the robustness
 /// table does the same for the robustness options against "none" (paper Sec. sec:limitation).
+/// With more than one method combination (parameter set "default", no perturbation), the paper's
+/// comparison layout tab:quantitative_noisefree follows: per noise level, rows GD, RIMLS, SPR,
+/// RVD/RPD (rpd where a consolidation has it, else rvd), an "RVD (zero weights)" row for
+/// consolidations with both, columns w.o./RIMLS/EAR/Ours per metric, and the GT-vs-GT ceiling
+/// row (summary.json `paper_noisefree`). Wall times per method are medians: consolidation once per
+/// computation (records with `consolidation_reuse.reused` carry the time of the case that computed
+/// it and are counted as reused), reconstruction and whole case per case (`times`). Mesh health per
+/// method: closed 2-manifold and single-component counts, median/max components, boundary and
+/// non-manifold edges (`mesh_health_detail`). Evaluation settings are grouped without the per-model
+/// normalization frame (kept in `normalization_by_model`).
 
 #include <nlohmann/json.hpp>
 

@@ -136,6 +136,35 @@ void remove_stale_temporaries(const fs::path& dir) {
 
 }  // namespace
 
+std::vector<std::vector<std::size_t>> group_work_units(const std::vector<Case>& cases,
+                                                       const std::vector<std::size_t>& positions,
+                                                       const std::function<std::string(const Case&)>& group_key) {
+  std::vector<std::vector<std::size_t>> units;
+  std::map<std::string, std::size_t> unit_of_key;
+  for (const std::size_t k : positions) {
+    std::string key;
+    if (group_key) {
+      try {
+        key = group_key(cases[k]);
+      } catch (const std::exception&) {
+        key.clear();  // the case will fail (or not) on its own when it runs
+      }
+    }
+    if (key.empty()) {
+      units.push_back({k});
+      continue;
+    }
+    const auto it = unit_of_key.find(key);
+    if (it == unit_of_key.end()) {
+      unit_of_key[key] = units.size();
+      units.push_back({k});
+    } else {
+      units[it->second].push_back(k);
+    }
+  }
+  return units;
+}
+
 void RunOptions::validate() const {
   if (jobs == 0) throw InvalidInputError("run_batch: jobs must be at least 1");
   if (shard.count == 0 || shard.index >= shard.count)
@@ -201,73 +230,84 @@ BatchResult run_batch(const std::vector<Case>& cases, const std::string& out_dir
     report();
   }
 
+  // Work units: cases sharing a group key run on one worker, in sequence (Executor::group_key).
+  std::vector<std::size_t> to_run_cases;  // positions into `cases`
+  std::vector<std::size_t> mine_pos(cases.size(), 0);
+  for (std::size_t k : to_run) {
+    to_run_cases.push_back(mine[k]);
+    mine_pos[mine[k]] = k;
+  }
+  const std::vector<std::vector<std::size_t>> units = group_work_units(cases, to_run_cases, executor.group_key);
+
   std::atomic<std::size_t> next{0};
   const auto worker = [&] {
     omp_set_num_threads(omp_threads);  // per-thread ICV: parallel regions started by this case
     while (true) {
-      const std::size_t t = next.fetch_add(1);
-      if (t >= to_run.size()) break;
-      const std::size_t k = to_run[t];
-      const Case& c = cases[mine[k]];
-      CaseOutcome& out = result.cases[k];
-      const fs::path dir = fs::path(out_dir) / c.id;
-      const std::string started = utc_now();
-      const Stopwatch sw;
-      json res;
-      bool ok = true;
-      std::string error;
-      try {
-        std::error_code e2;
-        fs::remove_all(dir, e2);
-        if (e2) throw IoError(dir.string() + ": cannot clear case folder: " + e2.message());
-        fs::create_directories(dir, e2);
-        if (e2) throw IoError(dir.string() + ": cannot create case folder: " + e2.message());
-        res = executor.run(c, dir.string());
-        if (!res.is_object()) throw InvalidInputError("executor returned " + json_type_name(res) + ", not an object");
-      } catch (const std::exception& e) {
-        ok = false;
-        error = e.what();
-      } catch (...) {
-        ok = false;
-        error = "unknown exception";
+      const std::size_t u = next.fetch_add(1);
+      if (u >= units.size()) break;
+      for (const std::size_t case_pos : units[u]) {
+        const std::size_t k = mine_pos[case_pos];
+        const Case& c = cases[mine[k]];
+        CaseOutcome& out = result.cases[k];
+        const fs::path dir = fs::path(out_dir) / c.id;
+        const std::string started = utc_now();
+        const Stopwatch sw;
+        json res;
+        bool ok = true;
+        std::string error;
+        try {
+          std::error_code e2;
+          fs::remove_all(dir, e2);
+          if (e2) throw IoError(dir.string() + ": cannot clear case folder: " + e2.message());
+          fs::create_directories(dir, e2);
+          if (e2) throw IoError(dir.string() + ": cannot create case folder: " + e2.message());
+          res = executor.run(c, dir.string());
+          if (!res.is_object()) throw InvalidInputError("executor returned " + json_type_name(res) + ", not an object");
+        } catch (const std::exception& e) {
+          ok = false;
+          error = e.what();
+        } catch (...) {
+          ok = false;
+          error = "unknown exception";
+        }
+        json rec = {{"seeds", {{"case", c.seed}}}};
+        if (ok) rec.merge_patch(res);
+        json params = c.definition();
+        params["model"] = c.model.to_json();
+        params["order"] = c.order;
+        rec["schema_version"] = kCaseSchemaVersion;
+        rec["id"] = c.id;
+        rec["hash"] = c.hash;
+        rec["status"] = ok ? "ok" : "failed";
+        if (!ok) rec["error"] = error;
+        else rec.erase("error");
+        rec["dataset"] = c.dataset;
+        rec["experiment"] = c.experiment;
+        rec["parameters"] = params;
+        rec["executor"] = executor.version;
+        rec["version"] = versions;
+        rec["threads"] = {{"jobs", options.jobs}, {"omp_per_case", omp_threads}, {"cores", cores}};
+        rec["host"] = host;
+        rec["started_at"] = started;
+        rec["wall_time_s"] = sw.seconds();
+        try {
+          write_text_atomic((dir / "case.json").string(), rec.dump(2) + "\n");
+        } catch (const std::exception& e) {
+          ok = false;
+          error = std::string("cannot write case.json: ") + e.what();
+        }
+        out.status = ok ? CaseStatus::Ok : CaseStatus::Failed;
+        out.error = error;
+        out.wall_s = sw.seconds();
+        std::lock_guard<std::mutex> lock(mutex);
+        ++done;
+        ++ran;
+        if (!ok) ++failed;
+        report();
       }
-      json rec = {{"seeds", {{"case", c.seed}}}};
-      if (ok) rec.merge_patch(res);
-      json params = c.definition();
-      params["model"] = c.model.to_json();
-      params["order"] = c.order;
-      rec["schema_version"] = kCaseSchemaVersion;
-      rec["id"] = c.id;
-      rec["hash"] = c.hash;
-      rec["status"] = ok ? "ok" : "failed";
-      if (!ok) rec["error"] = error;
-      else rec.erase("error");
-      rec["dataset"] = c.dataset;
-      rec["experiment"] = c.experiment;
-      rec["parameters"] = params;
-      rec["executor"] = executor.version;
-      rec["version"] = versions;
-      rec["threads"] = {{"jobs", options.jobs}, {"omp_per_case", omp_threads}, {"cores", cores}};
-      rec["host"] = host;
-      rec["started_at"] = started;
-      rec["wall_time_s"] = sw.seconds();
-      try {
-        write_text_atomic((dir / "case.json").string(), rec.dump(2) + "\n");
-      } catch (const std::exception& e) {
-        ok = false;
-        error = std::string("cannot write case.json: ") + e.what();
-      }
-      out.status = ok ? CaseStatus::Ok : CaseStatus::Failed;
-      out.error = error;
-      out.wall_s = sw.seconds();
-      std::lock_guard<std::mutex> lock(mutex);
-      ++done;
-      ++ran;
-      if (!ok) ++failed;
-      report();
     }
   };
-  const std::size_t n_threads = std::min(options.jobs, std::max<std::size_t>(to_run.size(), 1));
+  const std::size_t n_threads = std::min(options.jobs, std::max<std::size_t>(units.size(), 1));
   if (n_threads <= 1) {
     const int caller_threads = omp_get_max_threads();
     worker();

@@ -13,7 +13,12 @@
 
 #include <cstddef>
 #include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
 
 namespace rfeps::batch {
@@ -38,12 +43,79 @@ std::vector<std::size_t> shard_indices(const std::vector<Case>& cases, Shard sha
 /// returns its result object (metrics, times, mesh health, ...), merged into case.json.
 /// Throwing marks the case failed (the message is recorded).
 struct Executor {
+  using RunFn = std::function<nlohmann::json(const Case&, const std::string& case_dir)>;
+  using KeyFn = std::function<std::string(const Case&)>;
+  Executor() = default;
+  Executor(std::string version_, RunFn run_, KeyFn group_key_ = {})
+      : version(std::move(version_)), run(std::move(run_)), group_key(std::move(group_key_)) {}
   /// Identifies what the executor computes (e.g. "inputs-1", "pipeline-1"); recorded in case.json.
   /// A finished case is reused only when its recorded version matches, so wiring in new stages
   /// invalidates old results.
   std::string version;
-  std::function<nlohmann::json(const Case&, const std::string& case_dir)> run;
+  RunFn run;
+  /// Optional: the key of the work a case shares with other cases (e.g. the consolidation of one
+  /// input by one method, which every reconstruction method of that input reuses). Cases of the
+  /// shard that are to run and have the same non-empty key form one work unit: one worker runs
+  /// them one after another, in the order of `cases`, so the executor can keep the shared result
+  /// in a WorkerMemo and two workers never compute the same key at once. Empty key (or no
+  /// function): the case is a unit of its own. A key must identify the shared result by content
+  /// (a hash of everything it depends on), so that any memo hit is correct.
+  KeyFn group_key;
 };
+
+/// Per-worker memo of one shared result (see Executor::group_key): each worker thread keeps
+/// the last (key, value) it computed or used, so memory is bounded by the number of workers.
+/// get() returns the value for `key`, computing it with `compute` on a miss (a miss replaces the
+/// thread's previous entry). Thread-safe; `compute` runs outside the lock. Values must be
+/// determined by the key (content-addressed), so a hit is always correct.
+template <class T>
+class WorkerMemo {
+ public:
+  struct Entry {
+    std::string key;
+    std::shared_ptr<const T> value;
+    bool computed = false;  ///< true when this call computed it, false for a reuse
+  };
+  template <class Compute>
+  Entry get(const std::string& key, Compute compute) {
+    const std::thread::id me = std::this_thread::get_id();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const auto it = slots_.find(me);
+      if (it != slots_.end() && it->second.key == key && it->second.value) {
+        ++hits_;
+        return {key, it->second.value, false};
+      }
+    }
+    std::shared_ptr<const T> v = std::make_shared<const T>(compute());
+    std::lock_guard<std::mutex> lock(mutex_);
+    slots_[me] = {key, v, true};
+    ++computations_;
+    return {key, v, true};
+  }
+  /// Number of misses (values computed) so far.
+  std::size_t computations() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return computations_;
+  }
+  /// Number of hits (values reused) so far.
+  std::size_t hits() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return hits_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::thread::id, Entry> slots_;
+  std::size_t computations_ = 0, hits_ = 0;
+};
+
+/// Work units of run_batch: `positions` (indices into `cases`) grouped by `group_key` (see
+/// Executor::group_key): units in the order of their first case, cases in a unit in the order
+/// of `positions`. A key function that throws makes that case a unit of its own.
+std::vector<std::vector<std::size_t>> group_work_units(const std::vector<Case>& cases,
+                                                       const std::vector<std::size_t>& positions,
+                                                       const std::function<std::string(const Case&)>& group_key);
 
 /// Progress after each finished case (and once at the start).
 struct Progress {
@@ -102,7 +174,7 @@ int threads_per_case(std::size_t jobs, int cores);
 nlohmann::json version_info();
 
 /// Runs the cases of `options.shard` (a case is run unless its record is Ok, or Failed without
-/// retry_failed); a case's folder is emptied before it runs (removing stale temporary files and
+/// retry_failed), in work units of group_work_units (each unit on one worker, in sequence); a case's folder is emptied before it runs (removing stale temporary files and
 /// outputs of an interrupted run). Each run writes `<out_dir>/<id>/case.json` with: schema_version,
 /// id, hash, status ("ok" | "failed"), error (when failed), dataset, experiment, parameters (the
 /// definition plus model paths and axis order), seeds, executor, version, threads, host,

@@ -2,12 +2,14 @@
 // input.ply, and the errors that make a case fail.
 #include "app/batch_executor.h"
 #include "batch/cases.h"
+#include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/io.h"
 #include "gt/sampling.h"
 #include "gt/shapes.h"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <filesystem>
@@ -118,6 +120,92 @@ TEST_F(Executor, BadInputsThrowSoTheCaseFails) {
   const auto cs = cases(R"({"models": [{"name": "b", "mesh": "broken.off"}]})", R"({"noise_levels": [0]})");
   EXPECT_THROW(execute_case(cs[0], path("case")), std::exception);
   EXPECT_FALSE(fs::exists(path("case/input.ply")));
+}
+
+
+/// A record without what differs between two runs of the same case (timings, run details) and
+/// without the reuse note.
+json comparable(json r) {
+  for (const char* k : {"wall_time_s", "started_at", "threads", "times", "consolidation_reuse", "schema_version"})
+    r.erase(k);
+  for (const char* k : {"mesh", "points"})
+    if (r.contains("inputs")) r["inputs"].erase(k);
+  return r;
+}
+
+TEST_F(Executor, ConsolidationIsComputedOnceAndReusedWithTheSameNumbers) {
+  // 2 consolidations (none, rimls) x 2 reconstructions (rimls, spr) of one input: the memo
+  // computes each consolidation once; the metrics equal those of independent runs. (Not gd: two
+  // runs of CGAL's advancing front on the same cloud gave the same face count but slightly
+  // different metrics here, so gd is not bit-reproducible and cannot show equality.)
+  const auto cs = cases(R"({"models": [{"name": "cube", "shape": "cube"}]})",
+                        R"({"n_points": 3000, "noise_levels": [0.005], "seeds": [3],
+                            "methods": [{"consolidation": "none", "reconstruction": "rimls"},
+                                        {"consolidation": "rimls", "reconstruction": "rimls"},
+                                        {"consolidation": "none", "reconstruction": "spr"},
+                                        {"consolidation": "rimls", "reconstruction": "spr"}]})");
+  ASSERT_EQ(cs.size(), 4u);
+  EXPECT_EQ(consolidation_key(cs[0]), consolidation_key(cs[2]));
+  EXPECT_EQ(consolidation_key(cs[1]), consolidation_key(cs[3]));
+  EXPECT_NE(consolidation_key(cs[0]), consolidation_key(cs[1]));
+  auto memo = std::make_shared<ConsolidationMemo>();
+  batch::RunOptions opt;
+  opt.jobs = 2;
+  opt.omp_threads = 1;
+  const batch::BatchResult br = batch::run_batch(cs, path("grouped"), opt, make_case_executor(memo));
+  for (const auto& o : br.cases) EXPECT_TRUE(o.error.empty()) << o.id << ": " << o.error;
+  ASSERT_TRUE(br.all_ok());
+  EXPECT_EQ(memo->computations(), 2u);
+  EXPECT_EQ(memo->hits(), 2u);
+  const auto record = [&](const batch::Case& c) {
+    return json::parse(read_text_file(path("grouped/" + c.id + "/case.json")));
+  };
+  for (std::size_t first : {0u, 1u}) {
+    const json a = record(cs[first]), b = record(cs[first + 2]);
+    EXPECT_FALSE(a["consolidation_reuse"]["reused"].get<bool>());
+    EXPECT_TRUE(b["consolidation_reuse"]["reused"].get<bool>());
+    EXPECT_EQ(a["consolidation_reuse"]["computed_in"], cs[first].id);
+    EXPECT_EQ(b["consolidation_reuse"]["computed_in"], cs[first].id);
+    EXPECT_EQ(a["consolidation_reuse"]["key"], b["consolidation_reuse"]["key"]);
+    // The reused case carries the measured time of the consolidation that produced its cloud.
+    EXPECT_EQ(a["times"]["consolidation"], b["times"]["consolidation"]);
+    // "none" gets PCA normals (timed); RIMLS returns its own normals.
+    EXPECT_EQ(a["times"].contains("normals"), first == 0u);
+    EXPECT_EQ(a["times"].value("normals", -1.0), b["times"].value("normals", -1.0));
+    EXPECT_GT(a["times"]["consolidation"].get<double>() + a["times"].value("normals", 0.0), 0.0);
+    EXPECT_EQ(a["consolidation"], b["consolidation"]);
+    // The clouds written by both cases are identical.
+    const PointCloud pa = read_point_cloud(path("grouped/" + cs[first].id + "/consolidated.ply"));
+    const PointCloud pb = read_point_cloud(path("grouped/" + cs[first + 2].id + "/consolidated.ply"));
+    ASSERT_EQ(pa.P.rows(), pb.P.rows());
+    EXPECT_EQ((pa.P - pb.P).cwiseAbs().maxCoeff(), 0.0);
+  }
+  // Without reuse: each case on its own gives the same records (metrics, health, counts).
+  const int caller_threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  for (const batch::Case& c : cs) {
+    fs::create_directories(path("plain/" + c.id));
+    const json alone = execute_case(c, path("plain/" + c.id));
+    EXPECT_FALSE(alone.contains("consolidation_reuse"));
+    json grouped = record(c);
+    for (const char* k : {"schema_version", "id", "hash", "status", "dataset", "experiment", "parameters", "executor",
+                          "version", "host", "seeds"})
+      grouped.erase(k);
+    json plain = alone;
+    plain.erase("seeds");
+    ASSERT_TRUE(plain.contains("metrics")) << c.id;
+    EXPECT_EQ(comparable(grouped), comparable(plain)) << c.id;
+  }
+  omp_set_num_threads(caller_threads);
+  // A resumed batch: lose the computing case of "none"; the rerun computes that consolidation
+  // once more (its other case is finished and not rerun) and gives the same numbers.
+  const json before = record(cs[0]);
+  fs::remove(path("grouped/" + cs[0].id + "/case.json"));
+  auto memo2 = std::make_shared<ConsolidationMemo>();
+  const batch::BatchResult br2 = batch::run_batch(cs, path("grouped"), opt, make_case_executor(memo2));
+  EXPECT_EQ(br2.ran, 1u);
+  EXPECT_EQ(memo2->computations(), 1u);
+  EXPECT_EQ(comparable(record(cs[0])), comparable(before));
 }
 
 }  // namespace

@@ -234,5 +234,160 @@ TEST(Report, EmptyFolderGivesAnEmptyReport) {
   EXPECT_NE(rep.markdown.find("## Failed cases\n\nNone."), std::string::npos);
 }
 
+
+// ---- The comparison layouts (tab:quantitative, tab:quantitative_noisefree), times, health.
+
+const char* const kCons[] = {"none", "rimls", "ear", "rfeps"};
+
+/// A comparison record: 2 models, noise 0 / 0.01. Metrics are a known function of the indices:
+/// cd = (model + 1) x (10 ci + ri + 1) x 1e-5, f1 = 0.1 ci + 0.01 ri, nc = 0.9, ecd = cd x 10,
+/// ef1 = 0.5 (noise 0) or 0.2; ocd = (model + 1) x (ci + 1) x 1e-5 (the consolidated cloud).
+json comparison_record(int model, int noise_index, int ci, const std::string& recon, int ri, int method_order) {
+  const std::string models[] = {"cube", "wedge"};
+  const double noise = noise_index == 0 ? 0.0 : 0.01;
+  const double cd = (model + 1) * (10 * ci + ri + 1) * 1e-5;
+  json r = record(model, noise, 1, 0, 0,
+                  {{"cd", cd}, {"f1", 0.1 * ci + 0.01 * ri}, {"nc", 0.9}, {"ecd", cd * 10},
+                   {"ef1", noise_index == 0 ? 0.5 : 0.2}, {"ocd", (model + 1) * (ci + 1) * 1e-5}},
+                  true);
+  r["id"] = models[model] + "/noise" + format_number(noise) + "/seed1/default/" + kCons[ci] + "+" + recon;
+  r["parameters"]["method"] = {{"consolidation", kCons[ci]}, {"reconstruction", recon}};
+  r["parameters"]["order"]["method"] = method_order;
+  r["parameters"]["order"]["noise"] = noise_index;
+  r["experiment"] = "comparison";
+  return r;
+}
+
+std::vector<json> comparison_fixture() {
+  std::vector<json> v;
+  const std::vector<std::string> base = {"gd", "rimls", "spr", "rvd"};
+  const std::vector<std::string> ours = {"gd", "rimls", "spr", "rpd", "rvd"};
+  for (int model = 0; model < 2; ++model)
+    for (int nz = 0; nz < 2; ++nz) {
+      int order = 0;
+      for (int ci = 0; ci < 4; ++ci) {
+        const auto& recons = ci == 3 ? ours : base;
+        for (std::size_t k = 0; k < recons.size(); ++k) {
+          json r = comparison_record(model, nz, ci, recons[k], static_cast<int>(k), order++);
+          // Times: consolidation computed by the first reconstruction, reused by the others.
+          r["times"] = {{"consolidation", 2.0 * (ci + 1) + model + nz}, {"reconstruction", 1.0 + k}};
+          if (ci != 3) r["times"]["normals"] = 0.5;
+          r["consolidation_reuse"] = {{"key", "k"}, {"reused", k > 0}, {"computed_in", "x"}};
+          r["wall_time_s"] = 10.0 + static_cast<double>(k);
+          // Mesh health: gd leaves holes (boundary edges 4 x (model + 1)), rimls is non-manifold on
+          // the wedge, the others are closed 2-manifolds with one component.
+          json h = {{"closed", true}, {"manifold", true}, {"n_components", 1}, {"n_boundary_edges", 0},
+                    {"n_nonmanifold_edges", 0}};
+          if (recons[k] == "gd") h.update({{"closed", false}, {"n_boundary_edges", 4 * (model + 1)}, {"n_components", 2 + nz}});
+          if (recons[k] == "rimls" && model == 1) h.update({{"manifold", false}, {"n_nonmanifold_edges", 6}});
+          r["mesh_health"] = h;
+          r["settings"] = {{"n_samples", 100000}, {"normalization_center", {0.0, 0.0, model * 1.0}},
+                           {"normalization_scale", 1.5 + model}};
+          v.push_back(r);
+        }
+      }
+    }
+  return v;
+}
+
+TEST(Report, ComparisonTablesInThePaperLayouts) {
+  const Report rep = build_report(comparison_fixture(), {"out"});
+  const std::string& md = rep.markdown;
+  EXPECT_NE(md.find("68 cases (68 ok, 0 failed), 2 models"), std::string::npos) << md;
+  // tab:quantitative: OCD x1e4 = mean over the 2 models of (model + 1)(ci + 1) 0.1 = 0.15 (ci + 1);
+  // `none` is the raw input.
+  expect_contains(md, "| none | default | 0.150 | 0.150 | - | - |");
+  expect_contains(md, "| rfeps | default | 0.600 | 0.600 | - | - |");
+  EXPECT_NE(md.find("for `none` (the paper's \"w.o.\") that is the raw noisy input itself"), std::string::npos);
+  // tab:quantitative_noisefree, noise 0: CD x1e4 = 1.5 (10 ci + ri + 1) / 10.
+  EXPECT_NE(md.find("## Reconstruction x consolidation (paper layout, tab:quantitative_noisefree)"), std::string::npos);
+  EXPECT_NE(md.find("### Noise 0%\n"), std::string::npos);
+  EXPECT_NE(md.find("### Noise 1%\n"), std::string::npos);
+  expect_contains(md, "| Method | CD x1e4 w.o. | CD x1e4 RIMLS | CD x1e4 EAR | CD x1e4 Ours | F1 w.o. | F1 RIMLS | F1 EAR | "
+                      "F1 Ours | NC w.o. | NC RIMLS | NC EAR | NC Ours | ECD x1e2 w.o. | ECD x1e2 RIMLS | ECD x1e2 EAR | "
+                      "ECD x1e2 Ours | EF1 w.o. | EF1 RIMLS | EF1 EAR | EF1 Ours |");
+  // Ceiling (GT vs GT) = mean of the two models' ceilings, in every column.
+  expect_contains(md, "| GT vs GT (ceiling) | 0.130 | 0.130 | 0.130 | 0.130 | 0.800 | 0.800 | 0.800 | 0.800 | 0.980 | "
+                      "0.980 | 0.980 | 0.980 | 0.002 | 0.002 | 0.002 | 0.002 | 0.850 | 0.850 | 0.850 | 0.850 |");
+  // GD (ri 0): CD 0.15, 1.65, 3.15, 4.65; F1 0, 0.1, 0.2, 0.3; ECD x1e2 = CD x1e4 / 10 x 10 x 1e-2 ...
+  // ecd = 10 cd -> x1e2: 1e3 cd = CD x1e4 / 10.
+  expect_contains(md, "| GD | 0.150 | 1.650 | 3.150 | 4.650 | 0.000 | 0.100 | 0.200 | 0.300 | 0.900 | 0.900 | 0.900 | "
+                      "0.900 | 0.015 | 0.165 | 0.315 | 0.465 | 0.500 | 0.500 | 0.500 | 0.500 |");
+  // RVD/RPD: rvd (ri 3) for the baselines, rpd (ri 3 of ours) for rfeps; RVD ablation: ours' rvd (ri 4).
+  expect_contains(md, "| RVD/RPD | 0.600 | 2.100 | 3.600 | 5.100 | 0.030 | 0.130 | 0.230 | 0.330 | 0.900 | 0.900 | "
+                      "0.900 | 0.900 | 0.060 | 0.210 | 0.360 | 0.510 | 0.500 | 0.500 | 0.500 | 0.500 |");
+  expect_contains(md, "| RVD (zero weights) | - | - | - | 5.250 | - | - | - | 0.340 | - | - | - | 0.900 | - | - | - | "
+                      "0.525 | - | - | - | 0.500 |");
+  const json& pn = rep.summary["paper_noisefree"];
+  ASSERT_TRUE(pn.is_object());
+  ASSERT_EQ(pn["by_noise"].size(), 2u);
+  const json& rvd_row = pn["by_noise"][1]["rows"][3];
+  EXPECT_EQ(rvd_row["row"], "RVD/RPD");
+  EXPECT_EQ(rvd_row["cells"][0]["reconstruction"], "rvd");
+  EXPECT_EQ(rvd_row["cells"][3]["reconstruction"], "rpd");
+  EXPECT_NEAR(rvd_row["cells"][3]["metrics"]["cd"]["mean"].get<double>(), 1.5 * 34e-5, 1e-15);
+  EXPECT_EQ(rvd_row["cells"][3]["metrics"]["cd"]["models"], 2);
+  EXPECT_NEAR(rvd_row["cells"][0]["metrics"]["ef1"]["mean"].get<double>(), 0.2, 1e-15);
+  EXPECT_NEAR(pn["ceiling"]["cd"]["mean"].get<double>(), 1.3e-5, 1e-18);
+
+  // Wall times: consolidation counted once per computation (reused ones skipped): none has
+  // times 2 + model + nz over 4 computations -> median 3; rfeps 8 + ... -> median 9.
+  expect_contains(md, "| Consolidation | Parameters | computed | reused | median s | normals median s |");
+  expect_contains(md, "| none | default | 4 | 12 | 3.000 | 0.500 |");
+  expect_contains(md, "| rfeps | default | 4 | 16 | 9.000 | - |");
+  expect_contains(md, "| ear+spr | default | 4 | 3.000 | 12.000 |");
+  expect_contains(md, "| rfeps+rvd | default | 4 | 5.000 | 14.000 |");
+  const json& tc = rep.summary["times"]["consolidation"];
+  ASSERT_EQ(tc.size(), 4u);
+  EXPECT_EQ(tc[2]["consolidation"], "ear");
+  EXPECT_EQ(tc[2]["computed"], 4);
+  EXPECT_DOUBLE_EQ(tc[2]["median_s"].get<double>(), 7.0);
+
+  // Mesh health per method: gd never closed, components 2 or 3 (median 2.5), boundary 4 / 8.
+  expect_contains(md, "| none+gd | default | 0/4 | 0/4 | 2.500 | 3 | 6 | 8 | 0 | 0 |");
+  expect_contains(md, "| rimls+rimls | default | 2/4 | 4/4 | 1 | 1 | 0 | 0 | 3 | 6 |");
+  expect_contains(md, "| rfeps+rpd | default | 4/4 | 4/4 | 1 | 1 | 0 | 0 | 0 | 0 |");
+  const json& hd = rep.summary["mesh_health_detail"];
+  ASSERT_EQ(hd.size(), 17u);
+  EXPECT_EQ(hd[0]["method"], "none+gd");
+  EXPECT_EQ(hd[0]["closed_manifold"], 0);
+  EXPECT_DOUBLE_EQ(hd[0]["components"]["median"].get<double>(), 2.5);
+  EXPECT_DOUBLE_EQ(hd[0]["boundary_edges"]["max"].get<double>(), 8.0);
+  // The older per-noise table reads n_components too.
+  EXPECT_EQ(rep.summary["mesh_health"][2]["by_noise"][0]["single_component"], 2);
+
+  // Evaluation settings: one group (the per-model frame is left out), frames kept per model.
+  expect_contains(md, "- 68 case(s): `{\"n_samples\":100000}`");
+  EXPECT_EQ(rep.summary["settings"].size(), 1u);
+  EXPECT_EQ(rep.summary["normalization_by_model"]["wedge"]["normalization_scale"], 2.5);
+  EXPECT_EQ(rep.summary["normalization_by_model"]["cube"]["normalization_center"], json::parse("[0.0, 0.0, 0.0]"));
+}
+
+TEST(Report, PaperLayoutNeedsTwoMethodsAndTheDefaultSet) {
+  // A single method: no comparison layout.
+  std::vector<json> one;
+  for (const json& r : comparison_fixture())
+    if (r["parameters"]["method"]["consolidation"] == "rfeps" && r["parameters"]["method"]["reconstruction"] == "rpd")
+      one.push_back(r);
+  const Report rep1 = build_report(one, {});
+  EXPECT_EQ(rep1.markdown.find("paper layout"), std::string::npos);
+  EXPECT_TRUE(rep1.summary["paper_noisefree"].is_null());
+  // Baselines only (the rfeps rows still to come): the Ours column is "-", no RVD ablation row,
+  // and records of another parameter set are left out.
+  std::vector<json> base;
+  for (json r : comparison_fixture())
+    if (r["parameters"]["method"]["consolidation"] != "rfeps") base.push_back(r);
+  json other_set = base[0];
+  other_set["parameters"]["parameter_set"] = "xi=0.01";
+  other_set["id"] = "cube/noise0/seed1/xi=0.01/none+gd";
+  other_set["metrics"]["cd"] = 1.0;
+  base.push_back(other_set);
+  const Report rep2 = build_report(base, {});
+  expect_contains(rep2.markdown, "| GD | 0.150 | 1.650 | 3.150 | - | 0.000 | 0.100 | 0.200 | - | 0.900 | 0.900 | 0.900 | - | "
+                                 "0.015 | 0.165 | 0.315 | - | 0.500 | 0.500 | 0.500 | - |");
+  EXPECT_EQ(rep2.markdown.find("| RVD (zero weights) |"), std::string::npos);
+  EXPECT_EQ(rep2.summary["paper_noisefree"]["by_noise"][0]["rows"].size(), 4u);
+}
+
 }  // namespace
 }  // namespace rfeps::batch

@@ -13,6 +13,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <thread>
 
 namespace rfeps::batch {
 namespace {
@@ -359,6 +360,171 @@ TEST(Runner, ShardRunsOnlyItsSlice) {
   bad_omp.omp_threads = -1;
   EXPECT_THROW(run_batch(cases, out.str(), bad_omp, counting_executor(calls, m, all)), InvalidInputError);
   EXPECT_THROW(run_batch(cases, out.str(), {}, Executor{"none", {}}), InvalidInputError);
+}
+
+
+// ---- Work units: cases sharing a group key run on one worker, in sequence (shared-work reuse).
+
+/// The key the grouped tests share work by: model, noise and seed (the 2 parameter sets of
+/// make_cases() share it: 12 groups of 2 cases).
+std::string input_key(const Case& c) {
+  return c.model.name + "/" + noise_label(c.noise) + "/" + std::to_string(c.seed);
+}
+
+/// The shared value of a group: determined by the key (content-addressed).
+double shared_value(const Case& c) { return 1.0 + c.noise * 100 + static_cast<double>(c.seed) * 1e-3; }
+
+/// An executor that takes its shared value from a WorkerMemo and logs, per case, the worker
+/// thread and a start/end sequence number.
+struct GroupedRun {
+  WorkerMemo<double> memo;
+  std::atomic<int> seq{0};
+  std::mutex m;
+  std::map<std::string, std::thread::id> thread_of;
+  std::map<std::string, std::pair<int, int>> span_of;
+  Executor executor(bool grouped) {
+    Executor ex{"fake-1", [this](const Case& c, const std::string& dir) {
+                  const int start = seq++;
+                  const auto e = memo.get(input_key(c), [&] { return shared_value(c); });
+                  test::write_file(dir + "/output.txt", c.id + "\n");
+                  json r = fake_result(c);
+                  r["shared"] = *e.value;
+                  r["shared_reused"] = !e.computed;
+                  const int end = seq++;
+                  std::lock_guard<std::mutex> lock(m);
+                  thread_of[c.id] = std::this_thread::get_id();
+                  span_of[c.id] = {start, end};
+                  return r;
+                }};
+    if (grouped) ex.group_key = input_key;
+    return ex;
+  }
+};
+
+TEST(Runner, GroupWorkUnitsKeepsFirstAppearanceOrder) {
+  const std::vector<Case> cases = make_cases();
+  std::vector<std::size_t> all(cases.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  const auto units = group_work_units(cases, all, input_key);
+  ASSERT_EQ(units.size(), 12u);  // 2 models x 3 noise x 2 seeds
+  std::size_t total = 0;
+  std::set<std::size_t> seen;
+  for (const auto& u : units) {
+    ASSERT_EQ(u.size(), 2u);
+    EXPECT_LT(u[0], u[1]);  // the order of `cases` inside a unit
+    EXPECT_EQ(input_key(cases[u[0]]), input_key(cases[u[1]]));
+    total += u.size();
+    seen.insert(u.begin(), u.end());
+  }
+  EXPECT_EQ(total, cases.size());
+  EXPECT_EQ(seen.size(), cases.size());
+  for (std::size_t i = 1; i < units.size(); ++i) EXPECT_LT(units[i - 1][0], units[i][0]);  // by first case
+  // No key function, an empty key, or a throwing key function: one unit per case.
+  EXPECT_EQ(group_work_units(cases, all, {}).size(), cases.size());
+  EXPECT_EQ(group_work_units(cases, all, [](const Case&) { return std::string(); }).size(), cases.size());
+  const auto throwing = [](const Case& c) -> std::string {
+    if (c.seed == 2) throw InvalidInputError("bad case");
+    return input_key(c);
+  };
+  EXPECT_EQ(group_work_units(cases, all, throwing).size(), 6u + 12u);  // 6 groups of seed 1 + 12 singles
+  // Only the given positions, in their order.
+  const auto some = group_work_units(cases, {5, 1, 0}, input_key);
+  ASSERT_EQ(some.size(), 2u);
+  EXPECT_EQ(some[0], (std::vector<std::size_t>{5}));
+  EXPECT_EQ(some[1], (std::vector<std::size_t>{1, 0}));
+}
+
+TEST(Runner, GroupedCasesComputeTheSharedWorkOnceOnOneWorkerInOrder) {
+  test::TempDir out_grouped, out_plain;
+  const std::vector<Case> cases = make_cases();
+  GroupedRun grouped, plain;
+  RunOptions opt;
+  opt.jobs = 3;
+  ASSERT_TRUE(run_batch(cases, out_grouped.str(), opt, grouped.executor(true)).all_ok());
+  ASSERT_TRUE(run_batch(cases, out_plain.str(), opt, plain.executor(false)).all_ok());
+  // Computed once per key (12 keys), reused by the other case of each key.
+  EXPECT_EQ(grouped.memo.computations(), 12u);
+  EXPECT_EQ(grouped.memo.hits(), 12u);
+  std::map<std::string, std::vector<std::size_t>> by_key;
+  for (std::size_t i = 0; i < cases.size(); ++i) by_key[input_key(cases[i])].push_back(i);
+  for (const auto& [key, members] : by_key) {
+    ASSERT_EQ(members.size(), 2u);
+    const Case& a = cases[members[0]];
+    const Case& b = cases[members[1]];
+    EXPECT_EQ(grouped.thread_of[a.id], grouped.thread_of[b.id]) << key;  // one worker
+    EXPECT_LT(grouped.span_of[a.id].second, grouped.span_of[b.id].first) << key;  // in sequence, in order
+    EXPECT_FALSE(read_record(out_grouped.str(), a)["shared_reused"].get<bool>());
+    EXPECT_TRUE(read_record(out_grouped.str(), b)["shared_reused"].get<bool>());
+  }
+  // The same numbers as without the reuse.
+  for (const Case& c : cases) {
+    json g = without_run_details(read_record(out_grouped.str(), c));
+    json p = without_run_details(read_record(out_plain.str(), c));
+    EXPECT_EQ(g["shared"].get<double>(), shared_value(c));
+    g.erase("shared_reused");
+    p.erase("shared_reused");
+    EXPECT_EQ(g, p) << c.id;
+  }
+}
+
+TEST(Runner, ResumedGroupedBatchRecomputesOnlyTheMissingCases) {
+  test::TempDir out;
+  const std::vector<Case> cases = make_cases();
+  RunOptions opt;
+  opt.jobs = 2;
+  {
+    GroupedRun first;
+    ASSERT_TRUE(run_batch(cases, out.str(), opt, first.executor(true)).all_ok());
+  }
+  std::map<std::string, json> before;
+  for (const Case& c : cases) before[c.id] = without_run_details(read_record(out.str(), c));
+  // Lose the second case of one group, the first case of another, and both cases of a third.
+  const auto units = group_work_units(cases, [&] {
+    std::vector<std::size_t> all(cases.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    return all;
+  }(), input_key);
+  const std::vector<std::size_t> lost = {units[0][1], units[4][0], units[7][0], units[7][1]};
+  for (std::size_t k : lost) fs::remove(out / (cases[k].id + "/case.json"));
+  GroupedRun resumed;
+  const BatchResult r = run_batch(cases, out.str(), opt, resumed.executor(true));
+  EXPECT_TRUE(r.all_ok());
+  EXPECT_EQ(r.ran, 4u);
+  EXPECT_EQ(r.reused, 20u);
+  EXPECT_EQ(resumed.span_of.size(), 4u);
+  for (std::size_t k : lost) EXPECT_EQ(resumed.span_of.count(cases[k].id), 1u) << cases[k].id;
+  // Three keys touched: computed once each; the complete lost group reuses within itself.
+  EXPECT_EQ(resumed.memo.computations(), 3u);
+  EXPECT_EQ(resumed.memo.hits(), 1u);
+  for (const Case& c : cases) {
+    json now = without_run_details(read_record(out.str(), c));
+    json then = before[c.id];
+    now.erase("shared_reused");
+    then.erase("shared_reused");
+    EXPECT_EQ(now, then) << c.id;
+  }
+}
+
+TEST(WorkerMemo, KeepsOneEntryPerThreadAndRecomputesOnKeyChange) {
+  WorkerMemo<int> memo;
+  int computed = 0;
+  const auto make = [&](int v) { return [&computed, v] { ++computed; return v; }; };
+  EXPECT_TRUE(memo.get("a", make(1)).computed);
+  const auto hit = memo.get("a", make(99));
+  EXPECT_FALSE(hit.computed);
+  EXPECT_EQ(*hit.value, 1);
+  EXPECT_EQ(*memo.get("b", make(2)).value, 2);  // replaces "a" on this thread
+  EXPECT_EQ(*memo.get("a", make(3)).value, 3);  // "a" was evicted: computed again
+  EXPECT_EQ(computed, 3);
+  // Another thread has its own slot: "a" is computed there too.
+  std::thread t([&] { EXPECT_TRUE(memo.get("a", make(4)).computed); });
+  t.join();
+  EXPECT_EQ(memo.computations(), 4u);
+  EXPECT_EQ(memo.hits(), 1u);
+  // A throwing computation stores nothing and propagates.
+  EXPECT_THROW(memo.get("c", []() -> int { throw InvalidInputError("no"); }), InvalidInputError);
+  EXPECT_EQ(*memo.get("a", make(5)).value, 3);  // this thread's slot still holds "a"
+  EXPECT_EQ(memo.computations(), 4u);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 
 namespace rfeps::batch {
 namespace {
@@ -82,6 +83,37 @@ TEST(ShippedConfigs, CgalManifestNeedsTheExtractedMeshes) {
             << e.what();
       }
     }
+  }
+}
+
+
+TEST(ShippedConfigs, ComparisonBaselinesAreTheFirst12CasesOfTheFullComparison) {
+  // comparison_baselines.json runs first; comparison.json later adds the 5 rfeps combinations
+  // into the same folder: the shared cases must have the same ids, hashes and axis order.
+  const Manifest smoke = load_manifest(kConfigs + "datasets/smoke.json");
+  const Experiment full = load_experiment(kConfigs + "experiments/comparison.json");
+  const Experiment base = load_experiment(kConfigs + "experiments/comparison_baselines.json");
+  ASSERT_EQ(full.methods.size(), 17u);
+  ASSERT_EQ(base.methods.size(), 12u);
+  EXPECT_EQ(full.name, base.name);
+  EXPECT_EQ(full.n_points, 50000u);
+  EXPECT_EQ(full.noise_levels, (std::vector<double>{0, 0.0025, 0.005, 0.01}));
+  std::size_t rfeps = 0;
+  for (const Method& m : full.methods) rfeps += m.consolidation == "rfeps" ? 1 : 0;
+  EXPECT_EQ(rfeps, 5u);
+  for (const Method& m : base.methods) {
+    EXPECT_NE(m.consolidation, "rfeps");
+    EXPECT_NE(m.reconstruction, "rpd");  // no edge points: RPD = RVD
+  }
+  const std::vector<Case> all = expand_cases(smoke, full);
+  const std::vector<Case> some = expand_cases(smoke, base);
+  EXPECT_EQ(all.size(), 2u * 4u * 17u);
+  std::map<std::string, const Case*> by_id;
+  for (const Case& c : all) by_id[c.id] = &c;
+  for (const Case& c : some) {
+    ASSERT_EQ(by_id.count(c.id), 1u) << c.id;
+    EXPECT_EQ(by_id[c.id]->hash, c.hash) << c.id;
+    EXPECT_EQ(by_id[c.id]->order, c.order) << c.id;
   }
 }
 
