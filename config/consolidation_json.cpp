@@ -102,6 +102,10 @@ const std::vector<std::pair<std::string, pipeline::RefineScope>> kScope = {
     {"edge_zone", pipeline::RefineScope::EdgeZone},
     {"near_edge_zone", pipeline::RefineScope::NearEdgeZone},
     {"all", pipeline::RefineScope::All}};
+const std::vector<std::pair<std::string, pipeline::EdgePointSolve>> kEdgeSolve = {
+    {"exact", pipeline::EdgePointSolve::Exact}, {"truncated", pipeline::EdgePointSolve::Truncated}};
+const std::vector<std::pair<std::string, pipeline::RefineSolver>> kRefineSolver = {
+    {"gauss_newton", pipeline::RefineSolver::GaussNewton}, {"lbfgs", pipeline::RefineSolver::Lbfgs}};
 const std::vector<std::pair<std::string, pipeline::PerturbationStage>> kStage = {
     {"none", pipeline::PerturbationStage::None},
     {"before_edge_zone", pipeline::PerturbationStage::BeforeEdgeZone},
@@ -178,9 +182,17 @@ pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::
     s.integer("max_iterations", p.refine_points.max_iterations);
     s.number("relative_tolerance", p.refine_points.relative_tolerance);
     s.integer("memory", p.refine_points.memory);
+    s.integer("rings", p.refine_points.rings);
+    s.boolean("free_normals", p.refine_points.free_normals);
+    s.enumeration("solver", p.refine_points.solver, kRefineSolver);
+    s.integer("gauss_newton_iterations", p.refine_points.gauss_newton_iterations);
+    s.integer("cg_iterations", p.refine_points.cg_iterations);
+    s.number("cg_tolerance", p.refine_points.cg_tolerance);
   });
   section(r, "edge_points", [&](ObjectReader& s) {
     s.number("mu", p.edge_points.mu);
+    s.enumeration("solve", p.edge_points.solve, kEdgeSolve);
+    s.number("truncation", p.edge_points.truncation);
     s.number("max_shift", p.edge_points.max_shift);
     s.integer("min_other_side", p.edge_points.min_other_side);
     s.number("other_side_angle_deg", p.edge_points.other_side_angle_deg);
@@ -233,8 +245,16 @@ json consolidation_to_json(const pipeline::ConsolidationParams& p) {
                         {"angle_deg", p.refine_points.angle_deg},
                         {"max_iterations", p.refine_points.max_iterations},
                         {"relative_tolerance", p.refine_points.relative_tolerance},
-                        {"memory", p.refine_points.memory}};
+                        {"memory", p.refine_points.memory},
+                        {"rings", p.refine_points.rings},
+                        {"free_normals", p.refine_points.free_normals},
+                        {"solver", name_of(p.refine_points.solver, kRefineSolver)},
+                        {"gauss_newton_iterations", p.refine_points.gauss_newton_iterations},
+                        {"cg_iterations", p.refine_points.cg_iterations},
+                        {"cg_tolerance", p.refine_points.cg_tolerance}};
   j["edge_points"] = {{"mu", p.edge_points.mu},
+                      {"solve", name_of(p.edge_points.solve, kEdgeSolve)},
+                      {"truncation", p.edge_points.truncation},
                       {"max_shift", p.edge_points.max_shift},
                       {"min_other_side", p.edge_points.min_other_side},
                       {"other_side_angle_deg", p.edge_points.other_side_angle_deg}};

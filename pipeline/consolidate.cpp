@@ -79,6 +79,7 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   {
     ScopedTimer t(T.t4);
     rp = refine_points(d.P, nr.N, nbr.nb, nbr.delta, ez.in_zone, params.refine_points);
+    nr.N = rp.N;  // refined where refine_points.free_normals, else unchanged
     if (params.renormalize_after_refinement) {
       Points S = sharp_pca_normals(rp.P, nbr.nb);
       orient_normals_like(nr.N, S);

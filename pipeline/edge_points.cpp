@@ -2,6 +2,8 @@
 
 #include "core/errors.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
 
 namespace rfeps::pipeline {
@@ -12,6 +14,7 @@ void EdgePointsParams::validate() const {
   if (min_other_side < 0) throw InvalidInputError("edge_points.min_other_side must be >= 0");
   if (!(other_side_angle_deg > 0 && other_side_angle_deg < 180))
     throw InvalidInputError("edge_points.other_side_angle_deg must be in (0,180)");
+  if (!(truncation > 0 && truncation < 1)) throw InvalidInputError("edge_points.truncation must be in (0,1)");
 }
 
 namespace {
@@ -33,9 +36,10 @@ Eigen::Vector3d solve_sym3(double a00, double a01, double a02, double a11, doubl
          inv;
 }
 
-// Accumulates and solves equa:6 around p (relative coordinates for accuracy).
+// Accumulates and solves equa:6 around p (relative coordinates for accuracy). truncation > 0
+// selects EdgePointSolve::Truncated.
 template <class Fn>
-Eigen::Vector3d solve_around(const Eigen::Vector3d& p, std::size_t k, Fn&& get, double mu) {
+Eigen::Vector3d solve_around(const Eigen::Vector3d& p, std::size_t k, Fn&& get, double mu, double truncation = 0) {
   double a00 = mu, a01 = 0, a02 = 0, a11 = mu, a12 = 0, a22 = mu;
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   for (std::size_t t = 0; t < k; ++t) {
@@ -49,10 +53,33 @@ Eigen::Vector3d solve_around(const Eigen::Vector3d& p, std::size_t k, Fn&& get, 
     a22 += nj.z() * nj.z();
     b += nj * nj.dot(pj - p);
   }
+  if (truncation > 0) {
+    Eigen::Matrix3d A;
+    A << a00 - mu, a01, a02, a01, a11 - mu, a12, a02, a12, a22 - mu;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(A);  // iterative: accurate small eigenvalues
+    const double top = es.eigenvalues()(2);
+    Eigen::Vector3d y = Eigen::Vector3d::Zero();
+    for (int c = 0; c < 3; ++c) {
+      const double l = es.eigenvalues()(c);
+      if (l >= truncation * top) y += es.eigenvectors().col(c) * (es.eigenvectors().col(c).dot(b) / (l + mu));
+    }
+    return p + y;
+  }
   return p + solve_sym3(a00, a01, a02, a11, a12, a22, b);
 }
 
 }  // namespace
+
+Eigen::Vector3d solve_edge_point_truncated(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& Pj,
+                                           const std::vector<Eigen::Vector3d>& Nj, double mu, double truncation) {
+  if (Pj.size() != Nj.size()) throw InvalidInputError("solve_edge_point: positions and normals differ in size");
+  if (!(mu > 0)) throw InvalidInputError("solve_edge_point: mu must be > 0");
+  if (!(truncation > 0 && truncation < 1)) throw InvalidInputError("solve_edge_point: truncation must be in (0,1)");
+  return solve_around(p, Pj.size(), [&](std::size_t t, Eigen::Vector3d& pj, Eigen::Vector3d& nj) {
+    pj = Pj[t];
+    nj = Nj[t];
+  }, mu, truncation);
+}
 
 Eigen::Vector3d solve_edge_point(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& Pj,
                                  const std::vector<Eigen::Vector3d>& Nj, double mu) {
@@ -87,7 +114,7 @@ EdgePointsResult generate_edge_points(const Points& P, const Points& N, const Ne
     const Eigen::Vector3d z = solve_around(p, nb.count(i), [&](std::size_t q, Eigen::Vector3d& pj, Eigen::Vector3d& nj) {
       pj = P.row(first[q]).transpose();
       nj = N.row(first[q]).transpose();
-    }, params.mu);
+    }, params.mu, params.solve == EdgePointSolve::Truncated ? params.truncation : 0.0);
     Z.row(t) = z.transpose();
     if (max_shift > 0 && (z - p).norm() > max_shift) keep[static_cast<std::size_t>(t)] = 0;
     if (params.min_other_side > 0) {

@@ -20,8 +20,30 @@
 
 namespace rfeps::pipeline {
 
+/// How the 3x3 system of equa:6 is solved.
+enum class EdgePointSolve {
+  /// (sum_j n_j n_j^T + mu I)(z - p_i) = sum_j n_j n_j^T (p_j - p_i), as written (paper).
+  Exact,
+  /// Same, but the offset z - p_i is restricted to the eigenvectors of sum_j n_j n_j^T whose
+  /// eigenvalue is at least `truncation` times the largest (our deviation, the truncated
+  /// least-squares solve of dual contouring's quadric error functions). Along a feature line the
+  /// smallest eigenvalue is ~k sin^2(normal tilt), comparable to mu = 0.01 for tilts of ~1-2
+  /// degrees, so the exact solve lets z slide along the line (measured on the clean 50K cube:
+  /// median 0.1 delta, 95th percentile 2.1 delta, max 25 delta), leaving coverage gaps; the
+  /// truncated solve keeps p_i's position along the line (median 0.004 delta, 95th percentile
+  /// 0.05 delta) and the number of gaps > 3 delta along the cube's edges drops from 39 to 24 (block
+  /// 73 to 52), but the largest gap stays (6.0 vs 6.1 delta: those are where step 2 found no edge
+  /// zone) and slightly fewer points lie within 0.1 delta of the line (cube 0.614 vs 0.628, block
+  /// 0.674 vs 0.702), so Exact stays the default. Near a corner the third eigenvalue is large and
+  /// the point is still pulled to the corner, as the paper notes.
+  Truncated,
+};
+
 struct EdgePointsParams {
   double mu = 0.01;  ///< mu of equa:6 (paper 0.01; ablation 1, 0.01, 0.001)
+  EdgePointSolve solve = EdgePointSolve::Exact;  ///< see EdgePointSolve (paper: Exact)
+  /// Relative eigenvalue threshold of EdgePointSolve::Truncated, in (0,1).
+  double truncation = 0.05;
   /// Generated points farther than this from their source p_i (units of delta) are dropped.
   /// 0 disables the test (paper: no such test).
   double max_shift = 0.0;
@@ -31,7 +53,8 @@ struct EdgePointsParams {
   /// need not be near an edge (step 2 also admits points up to ~r from an edge).
   int min_other_side = 1;
   double other_side_angle_deg = 30.0;  ///< angle defining "another face" for min_other_side
-  /// Throws InvalidInputError on mu <= 0, max_shift < 0, min_other_side < 0 or an angle outside (0,180).
+  /// Throws InvalidInputError on mu <= 0, max_shift < 0, min_other_side < 0, an angle outside (0,180)
+  /// or a truncation outside (0,1).
   void validate() const;
 };
 
@@ -46,6 +69,9 @@ struct EdgePointsResult {
 /// unit normals (k each). Exposed for tests.
 Eigen::Vector3d solve_edge_point(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& Pj,
                                  const std::vector<Eigen::Vector3d>& Nj, double mu);
+/// The same with EdgePointSolve::Truncated at relative threshold `truncation`.
+Eigen::Vector3d solve_edge_point_truncated(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& Pj,
+                                           const std::vector<Eigen::Vector3d>& Nj, double mu, double truncation);
 
 /// Step 5 on every point with in_zone[i] != 0. `P`, `N`: #P by 3; `nb`: neighbourhoods;
 /// `delta` only for max_shift. Output in increasing source index (independent of threads).

@@ -36,6 +36,17 @@ TEST(ConsolidationJson, DefaultsRoundTripAndOverrides) {
   EXPECT_EQ(p.perturbation.seed, 9u);
   EXPECT_EQ(p.neighbourhood.radius, 3.0);
   EXPECT_EQ(consolidation_to_json(p)["denoise"]["scaling"], "normalized");
+  const auto q = consolidation_from_json(json::parse(
+      R"({"refine_points": {"solver": "gauss_newton", "rings": 2, "free_normals": true, "cg_tolerance": 1e-4},
+          "edge_points": {"solve": "truncated", "truncation": 0.1}})"));
+  EXPECT_EQ(q.refine_points.solver, pipeline::RefineSolver::GaussNewton);
+  EXPECT_EQ(q.refine_points.rings, 2);
+  EXPECT_TRUE(q.refine_points.free_normals);
+  EXPECT_EQ(q.refine_points.cg_tolerance, 1e-4);
+  EXPECT_EQ(q.edge_points.solve, pipeline::EdgePointSolve::Truncated);
+  EXPECT_EQ(q.edge_points.truncation, 0.1);
+  EXPECT_EQ(consolidation_to_json(q)["refine_points"]["solver"], "gauss_newton");
+  EXPECT_EQ(consolidation_to_json(q)["edge_points"]["solve"], "truncated");
 }
 
 TEST(ConsolidationJson, ErrorsNameTheKeyPath) {
@@ -47,6 +58,12 @@ TEST(ConsolidationJson, ErrorsNameTheKeyPath) {
             std::string::npos);
   EXPECT_EQ(error_of(json::parse(R"({"refine_points": {"max_iterations": 2.5}})")),
             "consolidation.refine_points.max_iterations: expected an integer");
+  EXPECT_NE(error_of(json::parse(R"({"refine_points": {"solver": "newton"}})")).find("consolidation.refine_points.solver"),
+            std::string::npos);
+  EXPECT_NE(error_of(json::parse(R"({"refine_points": {"rings": 0}})")).find("consolidation.refine_points"),
+            std::string::npos);
+  EXPECT_NE(error_of(json::parse(R"({"edge_points": {"solve": "svd"}})")).find("consolidation.edge_points.solve"),
+            std::string::npos);
   EXPECT_EQ(error_of(json::parse(R"({"normalize": 1})")), "consolidation.normalize: expected true or false");
   EXPECT_NE(error_of(json::parse(R"({"edge_points": {"mu": -1}})")).find("consolidation.edge_points"),
             std::string::npos);

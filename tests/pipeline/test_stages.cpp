@@ -116,6 +116,140 @@ TEST(RefinePoints, FlattensNoisyPlanesWithExactNormalsAndKeepsFixedPointsInPlace
   EXPECT_THROW(p.validate(), InvalidInputError);
 }
 
+// Gauss-Newton on eq:refinement against the analytic objective/gradient of RefineObjective and
+// against L-BFGS run to convergence (the brute-force reference).
+TEST(RefinePoints, GaussNewtonReachesTheLbfgsMinimumAndAStationaryPoint) {
+  const test::SampledShape s = test::sample(test::cube(), 1500, 0.004, 21);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  const auto n = static_cast<std::size_t>(s.cloud.P.rows());
+  // Exact normals, every third point fixed (so no rigid null space).
+  std::vector<std::uint8_t> active(n, 1);
+  for (std::size_t i = 0; i < n; i += 3) active[i] = 0;
+  RefineObjective obj(s.cloud.P, s.cloud.N, nbr.nb, nbr.delta, 30.0, active);
+  RefinePointsParams p;
+  p.gauss_newton_iterations = 30;
+  p.relative_tolerance = 1e-12;
+  p.cg_tolerance = 1e-10;
+  p.cg_iterations = 2000;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+  Points Nout;
+  const GaussNewtonOutcome go = gauss_newton_refine(s.cloud.P, s.cloud.N, nbr.nb, nbr.delta, obj.kept(), active, {},
+                                                    p, x, Nout);
+  EXPECT_EQ(Nout, s.cloud.N);  // no free normals
+  Eigen::VectorXd g0, g;
+  const double f0 = obj(Eigen::VectorXd::Zero(x.size()), &g0);
+  const double f = obj(x, &g);
+  EXPECT_NEAR(go.objective_initial, f0, 1e-12 * f0);
+  EXPECT_NEAR(go.objective_final, f, 1e-12 * f0);
+  EXPECT_LT(f, 0.5 * f0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!active[i]) {
+      ASSERT_EQ(x(static_cast<Eigen::Index>(i)), 0.0);
+    }
+  EXPECT_LT(g.cwiseAbs().maxCoeff(), 1e-6 * g0.cwiseAbs().maxCoeff());
+  // L-BFGS with a large budget ends no lower (up to 0.1%).
+  RefinePointsParams lp;
+  lp.solver = RefineSolver::Lbfgs;
+  lp.scope = RefineScope::EdgeZone;
+  lp.max_iterations = 3000;
+  lp.relative_tolerance = 0;
+  std::vector<std::uint8_t> zone = active;  // EdgeZone scope: exactly these are variables
+  const RefinePointsResult lr = refine_points(s.cloud.P, s.cloud.N, nbr.nb, nbr.delta, zone, lp);
+  EXPECT_NEAR(lr.objective_initial, f0, 1e-12 * f0);
+  EXPECT_LE(f, lr.objective_final * 1.001);
+}
+
+// A bump on a plane with the tilted normals of the bump: with the normals fixed the minimum of
+// eq:refinement stays curved; with free normals Gauss-Newton flattens it (zero residual).
+TEST(RefinePoints, GaussNewtonWithFreeNormalsFlattensABump) {
+  std::vector<Eigen::Vector3d> pts, nrm;
+  const double h = 0.01, w = 0.08;
+  for (int a = 0; a <= 40; ++a)
+    for (int b = 0; b <= 40; ++b) {
+      const double x = 0.025 * a + 0.004 * (b % 3), y = 0.025 * b;
+      const double dx = x - 0.5, dy = y - 0.5, e = h * std::exp(-(dx * dx + dy * dy) / (w * w));
+      pts.emplace_back(x, y, e);
+      nrm.push_back(Eigen::Vector3d(2 * dx / (w * w) * e, 2 * dy / (w * w) * e, 1.0).normalized());
+    }
+  Points P(static_cast<Eigen::Index>(pts.size()), 3), N(P.rows(), 3);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    P.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
+    N.row(static_cast<Eigen::Index>(i)) = nrm[i].transpose();
+  }
+  const NeighbourhoodResult nbr = build_neighbourhoods(P, NeighbourhoodParams());
+  std::vector<std::uint8_t> active(pts.size(), 0), zone(pts.size(), 0);
+  for (std::size_t i = 0; i < pts.size(); ++i) active[i] = (pts[i].head<2>() - Eigen::Vector2d(0.5, 0.5)).norm() < 0.3;
+  RefineObjective obj(P, N, nbr.nb, nbr.delta, 30.0, active);
+  RefinePointsParams p;
+  p.gauss_newton_iterations = 30;
+  p.relative_tolerance = 1e-14;
+  p.cg_tolerance = 1e-10;
+  p.cg_iterations = 3000;
+  double worst_fixed = 0, worst_free = 0, worst_normal = 0;
+  for (int free = 0; free < 2; ++free) {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(P.rows());
+    Points Nout;
+    const std::vector<std::uint8_t> fn = free ? active : std::vector<std::uint8_t>();
+    const GaussNewtonOutcome go = gauss_newton_refine(P, N, nbr.nb, nbr.delta, obj.kept(), active, fn, p, x, Nout);
+    EXPECT_LT(go.objective_final, go.objective_initial);
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      const double z = P(i, 2) + nbr.delta * x(i) * N(i, 2);
+      (free ? worst_free : worst_fixed) = std::max(free ? worst_free : worst_fixed, std::abs(z));
+      if (free) worst_normal = std::max(worst_normal, 1.0 - Nout(i, 2));
+    }
+  }
+  EXPECT_GT(worst_fixed, 0.3 * h);  // tilted normals keep the bump
+  EXPECT_LT(worst_free, 0.01 * h);  // free normals flatten it
+  EXPECT_LT(worst_normal, 1e-4);
+  p.rings = 0;
+  EXPECT_THROW(p.validate(), InvalidInputError);
+  p = RefinePointsParams();
+  p.cg_tolerance = 1;
+  EXPECT_THROW(p.validate(), InvalidInputError);
+  std::vector<std::uint8_t> wrong(3, 1);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(P.rows());
+  Points Nout;
+  EXPECT_THROW(gauss_newton_refine(P, N, nbr.nb, nbr.delta, obj.kept(), wrong, {}, p, x, Nout), InvalidInputError);
+}
+
+// The truncated solve of equa:6 keeps the source's position along a feature line whose normals
+// are tilted along it (the exact solve slides), and still pulls to a corner.
+TEST(EdgePoints, TruncatedSolveDoesNotSlideAlongTheLine) {
+  std::vector<Eigen::Vector3d> Pj, Nj;
+  const double tilt = 2.0 * M_PI / 180.0;
+  SplitMix64 rng(8);
+  for (int j = 0; j < 8; ++j) {
+    Pj.emplace_back(0.0, 0.1 * j, -0.2 - 0.01 * j);
+    Nj.push_back(Eigen::Vector3d(1, (2 * rng.uniform() - 1) * std::sin(tilt), 0).normalized());
+    Pj.emplace_back(0.2 + 0.01 * j, 0.1 * j, 0.0);
+    Nj.push_back(Eigen::Vector3d(0, (2 * rng.uniform() - 1) * std::sin(tilt), 1).normalized());
+  }
+  const Eigen::Vector3d q(0.03, 0.37, 0.02);
+  const Eigen::Vector3d exact = solve_edge_point(q, Pj, Nj, 0.01);
+  const Eigen::Vector3d trunc = solve_edge_point_truncated(q, Pj, Nj, 0.01, 0.05);
+  // Measured: the exact solve slides by 0.0070 (0.07 of the point spacing 0.1), the truncated one
+  // by 1.2e-5.
+  EXPECT_GT(std::abs(exact.y() - 0.37), 0.005);
+  EXPECT_LT(std::abs(trunc.y() - 0.37), 1e-4);
+  EXPECT_LT(std::hypot(trunc.x(), trunc.z()), 0.01);  // and still lands on the line
+  // A corner: three orthogonal planes through the origin.
+  Pj.clear();
+  Nj.clear();
+  for (int j = 0; j < 6; ++j) {
+    Pj.emplace_back(0.0, 0.1 + 0.01 * j, 0.2);
+    Nj.emplace_back(1, 0, 0);
+    Pj.emplace_back(0.1, 0.0, 0.1 + 0.02 * j);
+    Nj.emplace_back(0, 1, 0);
+    Pj.emplace_back(0.2 - 0.01 * j, 0.1, 0.0);
+    Nj.emplace_back(0, 0, 1);
+  }
+  EXPECT_LT(solve_edge_point_truncated(q, Pj, Nj, 0.01, 0.05).norm(), 1e-3);
+  EXPECT_THROW(solve_edge_point_truncated(q, Pj, Nj, 0.01, 1.0), InvalidInputError);
+  EdgePointsParams ep;
+  ep.truncation = 0;
+  EXPECT_THROW(ep.validate(), InvalidInputError);
+}
+
 TEST(EdgePoints, ClosedFormMatchesADenseSolveAndFindsTheEdgeLine) {
   SplitMix64 rng(4);
   std::vector<Eigen::Vector3d> Pj, Nj;

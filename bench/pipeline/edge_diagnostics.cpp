@@ -1,0 +1,338 @@
+// Diagnostics of the edge-point generation (paper steps 3-5) on built-in shapes: runs the stages
+// of consolidate() one by one and explains where the inaccurate edge points and the gaps come from.
+//   edge_diagnostics [N] [shapes] [noise levels] [JSON consolidation section]
+#include "config/consolidation_json.h"
+#include "core/normalize.h"
+#include "gt/shapes.h"
+#include "pipeline/consolidate.h"
+#include "pipeline/pca_normals.h"
+#include "tests/pipeline/analytic_shapes.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+using namespace rfeps;
+
+test::AnalyticShape shape_by_name(const std::string& name) {
+  const gt::ShapeModel m = gt::make_shape(name);
+  test::AnalyticShape s;
+  s.name = name;
+  s.mesh = m.mesh;
+  for (const auto& c : m.features.curves)
+    for (Eigen::Index k = 0; k + 1 < c.rows(); ++k) s.edges.push_back({c.row(k).transpose(), c.row(k + 1).transpose()});
+  return s;
+}
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string t;
+  while (std::getline(ss, t, ',')) out.push_back(t);
+  return out;
+}
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+}
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0 : s / static_cast<double>(v.size());
+}
+
+struct Planes {
+  std::vector<Eigen::Vector3d> n, c;  // per triangle: unit normal, a vertex
+};
+Planes planes_of(const TriangleMesh& M) {
+  Planes p;
+  for (Eigen::Index f = 0; f < M.F.rows(); ++f) {
+    const Eigen::Vector3d a = M.V.row(M.F(f, 0)).transpose(), b = M.V.row(M.F(f, 1)).transpose(),
+                          c = M.V.row(M.F(f, 2)).transpose();
+    p.n.push_back((b - a).cross(c - a).normalized());
+    p.c.push_back(a);
+  }
+  return p;
+}
+
+// The GT face "claimed" by (p, n): among the triangles within `reach` of p, the one whose normal
+// is closest to n. Returns angle (deg) and signed plane distance of p.
+void claimed_face(const test::AnalyticShape& s, const Planes& pl, const Eigen::Vector3d& p, const Eigen::Vector3d& n,
+                  double reach, double& angle_deg, double& plane_dist, Eigen::Vector3d* fn = nullptr) {
+  double best = -2;
+  std::size_t bf = 0;
+  for (Eigen::Index f = 0; f < s.mesh.F.rows(); ++f) {
+    const Eigen::Vector3d a = s.mesh.V.row(s.mesh.F(f, 0)).transpose(), b = s.mesh.V.row(s.mesh.F(f, 1)).transpose(),
+                          c = s.mesh.V.row(s.mesh.F(f, 2)).transpose();
+    if ((test::closest_on_triangle(p, a, b, c) - p).norm() > reach) continue;
+    const double d = pl.n[static_cast<std::size_t>(f)].dot(n);
+    if (d > best) {
+      best = d;
+      bf = static_cast<std::size_t>(f);
+    }
+  }
+  angle_deg = std::acos(std::clamp(best, -1.0, 1.0)) * 180 / M_PI;
+  plane_dist = (p - pl.c[bf]).dot(pl.n[bf]);
+  if (fn) *fn = pl.n[bf];
+}
+
+double distance_to_corners(const test::AnalyticShape& s, const Eigen::Vector3d& p) {
+  double best = 1e300;
+  for (const auto& e : s.edges) best = std::min({best, (p - e.a).norm(), (p - e.b).norm()});
+  return best;
+}
+// Foot on the nearest edge.
+Eigen::Vector3d edge_foot(const test::AnalyticShape& s, const Eigen::Vector3d& p) {
+  double best = 1e300;
+  Eigen::Vector3d foot = p;
+  for (const auto& e : s.edges) {
+    const Eigen::Vector3d d = e.b - e.a;
+    const double t = std::clamp((p - e.a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    const Eigen::Vector3d q = e.a + t * d;
+    if ((q - p).norm() < best) {
+      best = (q - p).norm();
+      foot = q;
+    }
+  }
+  return foot;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace rfeps::pipeline;
+  const std::size_t N = argc > 1 ? std::stoul(argv[1]) : 50000;
+  const auto shapes = split(argc > 2 ? argv[2] : "cube,block");
+  const auto levels = split(argc > 3 ? argv[3] : "0");
+  ConsolidationParams params;
+  if (argc > 4) params = config::consolidation_from_json(nlohmann::json::parse(argv[4]));
+  for (const auto& name : shapes)
+    for (const auto& lv : levels) {
+      const double level = std::stod(lv);
+      const test::SampledShape ss = test::sample(shape_by_name(name), N, level, 7);
+      const test::AnalyticShape& S = ss.shape;
+      const Planes pl = planes_of(S.mesh);
+      // Steps as in consolidate() (the shapes are already in [-0.5,0.5]^3 up to the similarity).
+      const Similarity sim = fit_normalization(ss.cloud.P, Normalization::UnitCube);
+      Points P = ss.cloud.P;
+      sim.apply(P);
+      const NeighbourhoodResult nbr = build_neighbourhoods(P, params.neighbourhood);
+      const auto& nb = nbr.nb;
+      const DenoiseResult d = denoise(P, nb, nbr.delta, params.denoise);
+      const EdgeZoneResult ez = edge_zone(d.P, d.N, nb, params.edge_zone);
+      NormalRegularizationResult nr = regularize_normals(d.P, d.N, nb, ez.in_zone, params.normal_regularization);
+      const RefinePointsResult rp = refine_points(d.P, nr.N, nb, nbr.delta, ez.in_zone, params.refine_points);
+      Points N5 = rp.N;
+      if (params.renormalize_after_refinement) {
+        Points Sn = sharp_pca_normals(rp.P, nb);
+        orient_normals_like(rp.N, Sn);
+        for (Eigen::Index i = 0; i < Sn.rows(); ++i)
+          if (!ez.in_zone[static_cast<std::size_t>(i)]) N5.row(i) = Sn.row(i);
+      }
+      const EdgePointsResult ep = generate_edge_points(rp.P, N5, nb, ez.in_zone, nbr.delta, params.edge_points);
+      // Back to the GT frame.
+      auto back = [&](Points X) {
+        sim.invert(X);
+        return X;
+      };
+      const Points P1 = back(d.P), P4 = back(rp.P), E = back(ep.P);
+      const double delta = nbr.delta * sim.scale, r = nbr.r * sim.scale;
+      const Eigen::Index n = P.rows();
+      std::printf("=== %s noise %.4f: n %ld delta %.5f zone %zu edge %ld dropped %zu refine-it %d\n", name.c_str(),
+                  level, static_cast<long>(n), delta, ez.count, static_cast<long>(E.rows()), ep.dropped, rp.iterations);
+
+      // Per-point: GT distance to an edge (input), claimed-face angle and plane distance after
+      // step 1 normals / step 3 / final (step 5 input).
+      std::vector<double> tdist(n);
+      for (Eigen::Index i = 0; i < n; ++i) tdist[i] = test::distance_to_edges(S, ss.cloud.P.row(i).transpose());
+      // A. Normals and positions of points within r of an edge, by category.
+      {
+        std::vector<double> ang1[2], ang5[2], pd1[2], pd4[2];
+        for (Eigen::Index i = 0; i < n; ++i) {
+          if (tdist[i] > r) continue;
+          const int z = ez.in_zone[i] ? 1 : 0;
+          double a, pd;
+          claimed_face(S, pl, P1.row(i).transpose(), d.N.row(i).transpose(), r, a, pd);
+          ang1[z].push_back(a);
+          pd1[z].push_back(std::abs(pd) / delta);
+          claimed_face(S, pl, P4.row(i).transpose(), N5.row(i).transpose(), r, a, pd);
+          ang5[z].push_back(a);
+          pd4[z].push_back(std::abs(pd) / delta);
+        }
+        for (int z = 0; z < 2; ++z)
+          std::printf("  within r, %s (%zu): normal err deg step1 mean %.3f p95 %.3f | step5-in mean %.3f p95 %.3f "
+                      "max %.2f | |plane dist|/d step1 mean %.4f p95 %.4f, step4 mean %.4f p95 %.4f\n",
+                      z ? "zone    " : "non-zone", ang1[z].size(), mean(ang1[z]), quantile(ang1[z], 0.95), mean(ang5[z]),
+                      quantile(ang5[z], 0.95), quantile(ang5[z], 1.0), mean(pd1[z]), quantile(pd1[z], 0.95),
+                      mean(pd4[z]), quantile(pd4[z], 0.95));
+        // Far from edges.
+        std::vector<double> far1, far4;
+        for (Eigen::Index i = 0; i < n; ++i) {
+          if (tdist[i] <= 2 * r) continue;
+          double a, pd;
+          claimed_face(S, pl, P1.row(i).transpose(), d.N.row(i).transpose(), r, a, pd);
+          far1.push_back(std::abs(pd) / delta);
+          claimed_face(S, pl, P4.row(i).transpose(), N5.row(i).transpose(), r, a, pd);
+          far4.push_back(std::abs(pd) / delta);
+        }
+        std::printf("  farther than 2r: |plane dist|/d step1 mean %.4f, step4 mean %.4f\n", mean(far1), mean(far4));
+      }
+      // A2. Displacement off the point's own GT face plane vs distance to the edge (step 1, step 4).
+      {
+        const double bins[] = {0, 0.5, 1, 2, 3, 4, 6, 1e9};
+        std::vector<double> b1[7], b4[7], nerr[7];
+        for (Eigen::Index i = 0; i < n; ++i) {
+          Eigen::Vector3d fn = Eigen::Vector3d::UnitZ();
+          const Eigen::Vector3d p0 = ss.cloud.P.row(i).transpose();
+          test::distance_to_mesh(S, p0, &fn);
+          const double t = tdist[i] / delta;
+          int b = 0;
+          while (t >= bins[b + 1]) ++b;
+          b1[b].push_back(std::abs((P1.row(i).transpose() - p0).dot(fn)) / delta);
+          b4[b].push_back(std::abs((P4.row(i).transpose() - p0).dot(fn)) / delta);
+          nerr[b].push_back(std::acos(std::clamp(std::abs(N5.row(i).dot(fn.transpose())), 0.0, 1.0)) * 180 / M_PI);
+        }
+        for (int b = 0; b < 7; ++b)
+          std::printf("  edge dist [%g,%g) d (%zu): |own-plane disp|/d step1 mean %.4f p95 %.4f, step4 mean %.4f p95 %.4f;"
+                      " step5 normal vs own face deg mean %.3f median %.3f\n",
+                      bins[b], bins[b + 1], b1[b].size(), mean(b1[b]), quantile(b1[b], 0.95), mean(b4[b]),
+                      quantile(b4[b], 0.95), mean(nerr[b]), quantile(nerr[b], 0.5));
+      }
+      // B. Edge points by source: distance to corner, distance to edge.
+      {
+        const double cb[] = {0, 2, 4, 8, 1e9};
+        for (int b = 0; b < 4; ++b) {
+          std::size_t cnt = 0, good = 0;
+          std::vector<double> dd;
+          for (Eigen::Index t = 0; t < E.rows(); ++t) {
+            const Eigen::Vector3d src = ss.cloud.P.row(ep.source[t]).transpose();
+            const double c = distance_to_corners(S, src) / delta;
+            if (c < cb[b] || c >= cb[b + 1]) continue;
+            const double de = test::distance_to_edges(S, E.row(t).transpose()) / delta;
+            ++cnt;
+            good += de <= 0.1;
+            dd.push_back(de);
+          }
+          std::printf("  corner dist [%g,%g) d: %zu edge pts, in.1d %.3f, median %.3f, p95 %.3f\n", cb[b], cb[b + 1], cnt,
+                      cnt ? double(good) / cnt : 0.0, quantile(dd, 0.5), quantile(dd, 0.95));
+        }
+        const double tb[] = {0, 0.5, 1, 1.5, 2, 1e9};
+        for (int b = 0; b < 5; ++b) {
+          std::size_t cnt = 0, good = 0;
+          std::vector<double> dd;
+          for (Eigen::Index t = 0; t < E.rows(); ++t) {
+            const double ts = tdist[ep.source[t]] / delta;
+            if (ts < tb[b] || ts >= tb[b + 1]) continue;
+            const double de = test::distance_to_edges(S, E.row(t).transpose()) / delta;
+            ++cnt;
+            good += de <= 0.1;
+            dd.push_back(de);
+          }
+          std::printf("  source edge dist [%g,%g) d: %zu edge pts, in.1d %.3f, median %.3f, p95 %.3f\n", tb[b], tb[b + 1],
+                      cnt, cnt ? double(good) / cnt : 0.0, quantile(dd, 0.5), quantile(dd, 0.95));
+        }
+      }
+      // C. For edge points away from corners (> 4 delta): the plane residuals of their neighbours
+      // at the GT foot point, split into zone / non-zone neighbours; and for good vs bad points.
+      {
+        std::vector<double> res[2][2], ang[2][2];  // [bad][zone]
+        std::size_t count[2] = {0, 0};
+        std::vector<double> predicted_err;  // |A^{-1} sum n n^T (foot - p_j)| approx
+        for (Eigen::Index t = 0; t < E.rows(); ++t) {
+          const int i = ep.source[t];
+          const Eigen::Vector3d src = ss.cloud.P.row(i).transpose();
+          if (distance_to_corners(S, src) < 4 * delta) continue;
+          const Eigen::Vector3d z = E.row(t).transpose();
+          const int bad = test::distance_to_edges(S, z) > 0.1 * delta;
+          ++count[bad];
+          const Eigen::Vector3d foot = edge_foot(S, z);
+          for (const int* j = nb.begin(i); j != nb.end(i); ++j) {
+            const Eigen::Vector3d pj = P4.row(*j).transpose(), nj = N5.row(*j).transpose();
+            const int zj = ez.in_zone[*j] ? 1 : 0;
+            res[bad][zj].push_back(std::abs((foot - pj).dot(nj)) / delta);
+            double a, pd;
+            claimed_face(S, pl, pj, nj, r, a, pd);
+            ang[bad][zj].push_back(a);
+          }
+        }
+        for (int b = 0; b < 2; ++b)
+          for (int zj = 0; zj < 2; ++zj)
+            std::printf("  %s edge pts (%zu), %s nbrs: |(foot-p_j).n_j|/d mean %.4f p95 %.4f; n_j err deg mean %.3f "
+                        "p95 %.3f\n",
+                        b ? "bad " : "good", count[b], zj ? "zone" : "off ", mean(res[b][zj]),
+                        quantile(res[b][zj], 0.95), mean(ang[b][zj]), quantile(ang[b][zj], 0.95));
+      }
+      // C2. Slide of the generated points along the edge (equa:6 fixes that coordinate only by mu).
+      {
+        std::vector<double> slide;
+        for (Eigen::Index t = 0; t < E.rows(); ++t) {
+          const Eigen::Vector3d z = E.row(t).transpose(), p4 = P4.row(ep.source[t]).transpose();
+          double best = 1e300;
+          Eigen::Vector3d dir = Eigen::Vector3d::UnitX();
+          for (const auto& e : S.edges) {
+            const double dd = test::point_segment_distance(z, e);
+            if (dd < best) {
+              best = dd;
+              dir = (e.b - e.a).normalized();
+            }
+          }
+          slide.push_back(std::abs((z - p4).dot(dir)) / delta);
+        }
+        std::size_t big = 0;
+        for (double v : slide) big += v > 1.0;
+        std::printf("  slide along the edge /d: median %.3f p95 %.3f max %.2f, > 1 d: %zu\n", quantile(slide, 0.5),
+                    quantile(slide, 0.95), quantile(slide, 1.0), big);
+        std::printf("  refine: %zu variables, %d iterations, %d cg, objective %.4e -> %.4e\n", rp.variables,
+                    rp.iterations, rp.cg_iterations, rp.objective_initial, rp.objective_final);
+      }
+      // D. Gaps > 3 delta: where along the edge, and why.
+      {
+        const double tube = 0.5 * delta;
+        int gaps = 0;
+        for (const auto& e : S.edges) {
+          const Eigen::Vector3d dv = e.b - e.a;
+          const double len = dv.norm();
+          std::vector<double> tt = {0.0, len};
+          for (Eigen::Index i = 0; i < E.rows(); ++i)
+            if (test::point_segment_distance(E.row(i).transpose(), e) <= tube)
+              tt.push_back(std::clamp((E.row(i).transpose() - e.a).dot(dv) / len, 0.0, len));
+          std::sort(tt.begin(), tt.end());
+          for (std::size_t k = 1; k < tt.size(); ++k) {
+            const double g = tt[k] - tt[k - 1];
+            if (g <= 3 * delta) continue;
+            ++gaps;
+            if (gaps > 6) continue;
+            // Points of the input within r of this gap's interior part of the edge.
+            std::size_t near = 0, zone = 0, gen = 0, gen_off = 0;
+            for (Eigen::Index i = 0; i < n; ++i) {
+              const Eigen::Vector3d p = ss.cloud.P.row(i).transpose();
+              const double u = (p - e.a).dot(dv) / len;
+              if (u < tt[k - 1] || u > tt[k]) continue;
+              if (test::point_segment_distance(p, e) > 0.5 * r) continue;
+              ++near;
+              zone += ez.in_zone[i];
+            }
+            for (Eigen::Index t = 0; t < E.rows(); ++t) {
+              const Eigen::Vector3d p = ss.cloud.P.row(ep.source[t]).transpose();
+              const double u = (p - e.a).dot(dv) / len;
+              if (u < tt[k - 1] || u > tt[k] || test::point_segment_distance(p, e) > 0.5 * r) continue;
+              ++gen;
+              gen_off += test::point_segment_distance(E.row(t).transpose(), e) > tube;
+            }
+            const long dropped_src = static_cast<long>(zone) - static_cast<long>(gen);
+            std::printf("  gap %.2f d on edge len %.2f d at [%.2f, %.2f] d from its end: %zu pts within r/2, %zu zone, %zu "
+                        "generated (%zu off the tube), %ld dropped\n",
+                        g / delta, len / delta, tt[k - 1] / delta, (len - tt[k]) / delta, near, zone, gen, gen_off,
+                        dropped_src);
+          }
+        }
+        std::printf("  %d gaps > 3 delta\n", gaps);
+      }
+    }
+  return 0;
+}
