@@ -91,7 +91,9 @@ class ObjectReader {
 const std::vector<std::pair<std::string, pipeline::DenoiseScaling>> kScaling = {
     {"paper", pipeline::DenoiseScaling::Paper}, {"normalized", pipeline::DenoiseScaling::Normalized}};
 const std::vector<std::pair<std::string, pipeline::NormalOrientation>> kOrientation = {
-    {"mst", pipeline::NormalOrientation::Mst}, {"input_normals", pipeline::NormalOrientation::InputNormals}};
+    {"mst", pipeline::NormalOrientation::Mst},
+    {"patches", pipeline::NormalOrientation::Patches},
+    {"input_normals", pipeline::NormalOrientation::InputNormals}};
 const std::vector<std::pair<std::string, pipeline::EdgeZoneMethod>> kZoneMethod = {
     {"transport", pipeline::EdgeZoneMethod::Transport}, {"kmeans", pipeline::EdgeZoneMethod::KMeans}};
 const std::vector<std::pair<std::string, pipeline::EdgeZoneCost>> kZoneCost = {
@@ -150,6 +152,13 @@ pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::
     s.number("xi", p.denoise.xi);
     s.enumeration("scaling", p.denoise.scaling, kScaling);
     s.enumeration("orientation", p.denoise.orientation, kOrientation);
+    section(s, "patch_orientation", [&](ObjectReader& o) {
+      o.number("smooth_angle_deg", p.denoise.patch_orientation.smooth_angle_deg);
+      o.number("patch_angle_deg", p.denoise.patch_orientation.patch_angle_deg);
+      o.number("crease_angle_deg", p.denoise.patch_orientation.crease_angle_deg);
+      o.number("crease_noise_factor", p.denoise.patch_orientation.crease_noise_factor);
+      o.integer("min_crease_patch_points", p.denoise.patch_orientation.min_crease_patch_points);
+    });
     s.boolean("sharp_normals", p.denoise.sharp_normals);
     s.integer("max_iterations", p.denoise.max_iterations);
     s.number("relative_tolerance", p.denoise.relative_tolerance);
@@ -212,6 +221,12 @@ json consolidation_to_json(const pipeline::ConsolidationParams& p) {
   j["denoise"] = {{"xi", p.denoise.xi},
                   {"scaling", name_of(p.denoise.scaling, kScaling)},
                   {"orientation", name_of(p.denoise.orientation, kOrientation)},
+                  {"patch_orientation",
+                   {{"smooth_angle_deg", p.denoise.patch_orientation.smooth_angle_deg},
+                    {"patch_angle_deg", p.denoise.patch_orientation.patch_angle_deg},
+                    {"crease_angle_deg", p.denoise.patch_orientation.crease_angle_deg},
+                    {"crease_noise_factor", p.denoise.patch_orientation.crease_noise_factor},
+                    {"min_crease_patch_points", p.denoise.patch_orientation.min_crease_patch_points}}},
                   {"sharp_normals", p.denoise.sharp_normals},
                   {"max_iterations", p.denoise.max_iterations},
                   {"relative_tolerance", p.denoise.relative_tolerance},

@@ -17,6 +17,11 @@ void DenoiseParams::validate() const {
   if (max_iterations < 0) throw InvalidInputError("denoise.max_iterations must be >= 0");
   if (!(relative_tolerance >= 0)) throw InvalidInputError("denoise.relative_tolerance must be >= 0");
   if (memory < 1) throw InvalidInputError("denoise.memory must be >= 1");
+  try {
+    patch_orientation.validate();
+  } catch (const InvalidInputError& e) {
+    throw InvalidInputError(std::string("denoise.") + e.what());
+  }
 }
 
 DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, double delta,
@@ -152,14 +157,17 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
     throw InvalidInputError("denoise: the neighbourhoods do not match the points");
   DenoiseResult res;
   Points N = pca_normals(P, nb);
+  const bool patches = params.orientation == NormalOrientation::Patches;
   if (params.orientation == NormalOrientation::InputNormals) {
     if (input_normals.rows() != P.rows())
       throw InvalidInputError("denoise.orientation = input_normals needs one input normal per point");
     orient_normals_like(input_normals, N);
     res.components = 0;
-  } else {
+  } else if (!patches) {
     res.components = orient_normals_mst(P, nb, N);
   }
+  // (eq:denoise_init is even in each n_i: the Patches orientation is applied afterwards, to the
+  // less noisy denoised points.)
 
   DenoiseObjective obj(P, nb, delta, params);
   Eigen::VectorXd x = obj.initial_x(N);
@@ -171,13 +179,24 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
   res.iterations = lo.iterations;
   res.objective_final = lo.objective_final;
   obj.decode(x, res.P, res.N);
-  // eq:denoise_init is even in n_i, so a line-search step in (u, v) may land on -n_i: keep the
-  // orientation of the initial (consistently oriented) normals.
-  orient_normals_like(N, res.N);
-  if (params.sharp_normals) {
-    Points S = sharp_pca_normals(res.P, nb);
-    orient_normals_like(res.N, S);
-    res.N = std::move(S);
+  if (patches) {
+    // Orients the optimized normals like the oriented sharp normals of the denoised points; those
+    // replace them with sharp_normals. The offsets follow their normal's sign.
+    const Points decoded = res.N;
+    PatchOrientationResult po = orient_normals_patches(res.P, nb, res.N, params.patch_orientation);
+    res.components = po.components;
+    for (Eigen::Index i = 0; i < P.rows(); ++i)
+      if (res.N.row(i).dot(decoded.row(i)) < 0) x(3 * i) = -x(3 * i);
+    if (params.sharp_normals) res.N = std::move(po.reference);
+  } else {
+    // A line-search step in (u, v) may land on -n_i: keep the orientation of the initial
+    // (consistently oriented) normals.
+    orient_normals_like(N, res.N);
+    if (params.sharp_normals) {
+      Points S = sharp_pca_normals(res.P, nb);
+      orient_normals_like(res.N, S);
+      res.N = std::move(S);
+    }
   }
   res.eps.resize(static_cast<std::size_t>(P.rows()));
   for (Eigen::Index i = 0; i < P.rows(); ++i) res.eps[static_cast<std::size_t>(i)] = delta * x(3 * i);

@@ -44,6 +44,8 @@ struct DenoiseParams {
   DenoiseScaling scaling = DenoiseScaling::Normalized;
   /// Orientation of the initial PCA normals (the paper uses PCL's consistent orientation).
   NormalOrientation orientation = NormalOrientation::Mst;
+  /// Parameters of the Patches orientation (our addition; unused by the other methods).
+  PatchOrientationParams patch_orientation;
   /// After the optimization, replace the normals by sharp (best-neighbourhood) PCA normals of the
   /// denoised points, oriented like the optimized ones (our deviation; false = the paper). The
   /// minimizer of ||M_i n_i||^2 blends the two face normals within r of an edge, which hides the

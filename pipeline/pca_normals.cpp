@@ -20,27 +20,14 @@ Points pca_normals(const Points& P, const Neighbourhoods& nb) {
   return pca_normals(P, nb, residual);
 }
 
-Points sharp_pca_normals(const Points& P, const Neighbourhoods& nb) {
-  std::vector<double> residual;
-  const Points N0 = pca_normals(P, nb, residual);
-  const Eigen::Index n = P.rows();
-  Points N(n, 3);
-#pragma omp parallel for schedule(static)
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const auto s = static_cast<std::size_t>(i);
-    int best = static_cast<int>(i);
-    for (const int* j = nb.begin(s); j != nb.end(s); ++j) {
-      const double rj = residual[static_cast<std::size_t>(*j)], rb = residual[static_cast<std::size_t>(best)];
-      if (rj < rb || (rj == rb && *j < best)) best = *j;
-    }
-    N.row(i) = N0.row(best);
-  }
-  return N;
-}
+namespace {
 
-Points pca_normals(const Points& P, const Neighbourhoods& nb, std::vector<double>& residual) {
+// PCA fit of every r-ball: normals (rows of N), residuals and, when `C` is non-null, the ball
+// centroids (rows of *C; the point itself for balls of fewer than 3 points).
+void fit_balls(const Points& P, const Neighbourhoods& nb, Points& N, std::vector<double>& residual, Points* C) {
   const Eigen::Index n = P.rows();
-  Points N(n, 3);
+  N.resize(n, 3);
+  if (C) *C = P;
   residual.assign(static_cast<std::size_t>(n), 1.0);
 #pragma omp parallel for schedule(static)
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -53,30 +40,64 @@ Points pca_normals(const Points& P, const Neighbourhoods& nb, std::vector<double
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     for (const int* j = nb.begin(s); j != nb.end(s); ++j) c += P.row(*j).transpose();
     c /= static_cast<double>(k);
-    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+    if (C) C->row(i) = c.transpose();
+    Eigen::Matrix3d Cv = Eigen::Matrix3d::Zero();
     for (const int* j = nb.begin(s); j != nb.end(s); ++j) {
       const Eigen::Vector3d d = P.row(*j).transpose() - c;
-      C.noalias() += d * d.transpose();
+      Cv.noalias() += d * d.transpose();
     }
     // Scale to O(1) so the direct (closed-form) eigen solver keeps its accuracy.
-    const double tr = C.trace();
+    const double tr = Cv.trace();
     if (!(tr > 0)) {
       N.row(i) << 0, 0, 1;
       continue;
     }
-    C /= tr;
+    Cv /= tr;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-    es.computeDirect(C);
+    es.computeDirect(Cv);
     Eigen::Vector3d v = es.eigenvectors().col(0);
     // computeDirect loses accuracy when the two smallest eigenvalues are close; polish with
     // one iterative solve in that rare case.
     if (es.eigenvalues()(1) - es.eigenvalues()(0) < 1e-6) {
-      es.compute(C);
+      es.compute(Cv);
       v = es.eigenvectors().col(0);
     }
     N.row(i) = v.normalized().transpose();
-    residual[s] = std::max(0.0, es.eigenvalues()(0));  // C has unit trace
+    residual[s] = std::max(0.0, es.eigenvalues()(0));  // Cv has unit trace
   }
+}
+
+// Index of the best-fitting ball containing each point (see sharp_pca_normals).
+std::vector<int> best_balls(const Neighbourhoods& nb, const std::vector<double>& residual) {
+  const std::size_t n = nb.size();
+  std::vector<int> best(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    int b = static_cast<int>(i);
+    for (const int* j = nb.begin(i); j != nb.end(i); ++j) {
+      const double rj = residual[static_cast<std::size_t>(*j)], rb = residual[static_cast<std::size_t>(b)];
+      if (rj < rb || (rj == rb && *j < b)) b = *j;
+    }
+    best[i] = b;
+  }
+  return best;
+}
+
+}  // namespace
+
+Points pca_normals(const Points& P, const Neighbourhoods& nb, std::vector<double>& residual) {
+  Points N;
+  fit_balls(P, nb, N, residual, nullptr);
+  return N;
+}
+
+Points sharp_pca_normals(const Points& P, const Neighbourhoods& nb) {
+  std::vector<double> residual;
+  Points N0;
+  fit_balls(P, nb, N0, residual, nullptr);
+  const std::vector<int> best = best_balls(nb, residual);
+  Points N(P.rows(), 3);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) N.row(i) = N0.row(best[static_cast<std::size_t>(i)]);
   return N;
 }
 
@@ -169,6 +190,233 @@ int orient_normals_mst(const Points& P, const Neighbourhoods& nb, Points& N) {
     log_debug("orient_normals_mst: component of ", m.size(), " points, flux ", flux);
   }
   return components;
+}
+
+void PatchOrientationParams::validate() const {
+  if (!(smooth_angle_deg > 0 && smooth_angle_deg <= patch_angle_deg && patch_angle_deg < 90))
+    throw InvalidInputError("orientation: need 0 < smooth_angle_deg <= patch_angle_deg < 90, got " +
+                            std::to_string(smooth_angle_deg) + " and " + std::to_string(patch_angle_deg));
+  if (!(crease_angle_deg >= 0 && crease_angle_deg < 90))
+    throw InvalidInputError("orientation: crease_angle_deg must be in [0, 90), got " + std::to_string(crease_angle_deg));
+  if (!(crease_noise_factor >= 0) || !std::isfinite(crease_noise_factor))
+    throw InvalidInputError("orientation: crease_noise_factor must be finite and >= 0, got " +
+                            std::to_string(crease_noise_factor));
+  if (min_crease_patch_points < 1)
+    throw InvalidInputError("orientation: min_crease_patch_points must be >= 1, got " +
+                            std::to_string(min_crease_patch_points));
+}
+
+PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourhoods& nb, Points& N,
+                                              const PatchOrientationParams& params) {
+  params.validate();
+  const std::size_t n = nb.size();
+  if (static_cast<std::size_t>(N.rows()) != n || static_cast<std::size_t>(P.rows()) != n)
+    throw InvalidInputError("orient_normals_patches: P, N and the neighbourhoods differ in size");
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  const double cos_smooth = std::cos(params.smooth_angle_deg * kDeg);
+  const double cos_patch = std::cos(params.patch_angle_deg * kDeg);
+  const auto min_size = static_cast<std::size_t>(params.min_crease_patch_points);
+
+  // Reference normals: sharp normals, anchored at the centroid of the ball they come from.
+  PatchOrientationResult res;
+  std::vector<double> residual;
+  Points N0, C0;
+  fit_balls(P, nb, N0, residual, &C0);
+  const std::vector<int> best = best_balls(nb, residual);
+  Points& S = res.reference;
+  S.resize(P.rows(), 3);
+  Points A(P.rows(), 3);
+  for (std::size_t i = 0; i < n; ++i) {
+    S.row(static_cast<Eigen::Index>(i)) = N0.row(best[i]);
+    A.row(static_cast<Eigen::Index>(i)) = C0.row(best[i]);
+  }
+
+  // Symmetric adjacency: the rows of nb plus their transpose (the kNN fallback is asymmetric).
+  const ReverseEntries rev = transpose_neighbourhoods(nb);
+  std::vector<int> row_of(nb.index.size());
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t e = nb.offset[i]; e < nb.offset[i + 1]; ++e) row_of[e] = static_cast<int>(i);
+  auto for_neighbours = [&](std::size_t u, auto&& fn) {
+    for (std::size_t e = nb.offset[u]; e < nb.offset[u + 1]; ++e)
+      if (nb.index[e] != static_cast<int>(u)) fn(nb.index[e]);
+    for (std::size_t t = rev.offset[u]; t < rev.offset[u + 1]; ++t)
+      if (row_of[rev.entry[t]] != static_cast<int>(u)) fn(row_of[rev.entry[t]]);
+  };
+
+  // 1. Smooth patches, seeds by increasing residual of their own ball.
+  std::vector<int> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const double ra = residual[static_cast<std::size_t>(best[static_cast<std::size_t>(a)])],
+                 rb = residual[static_cast<std::size_t>(best[static_cast<std::size_t>(b)])];
+    return ra < rb || (ra == rb && a < b);
+  });
+  std::vector<int>& patch = res.patch;
+  patch.assign(n, -1);
+  std::vector<std::size_t> patch_size;
+  std::vector<int> queue;
+  for (int seed : order) {
+    if (patch[static_cast<std::size_t>(seed)] >= 0) continue;
+    const int id = static_cast<int>(patch_size.size());
+    const Eigen::RowVector3d m = S.row(seed);
+    patch[static_cast<std::size_t>(seed)] = id;
+    queue.assign(1, seed);
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const int u = queue[q];
+      for_neighbours(static_cast<std::size_t>(u), [&](int v) {
+        const auto vs = static_cast<std::size_t>(v);
+        if (patch[vs] >= 0) return;
+        const double d = S.row(u).dot(S.row(v));
+        if (std::abs(d) < cos_smooth || std::abs(m.dot(S.row(v))) < cos_patch) return;
+        if (d < 0) S.row(v) *= -1.0;
+        patch[vs] = id;
+        queue.push_back(v);
+      });
+    }
+    patch_size.push_back(queue.size());
+  }
+  const std::size_t np = patch_size.size();
+  res.patches = static_cast<int>(np);
+
+  // 2. Votes of the pairs across patches, summed per patch pair (in a fixed order).
+  // Per pair: the normal vote n_i . n_j and the convexity vote (see the header); per patch pair
+  // also the sums of the normals of either side, whose angle tells a crease from a smooth seam.
+  struct Vote {
+    int a, b;
+    double dot, conv;
+    Eigen::RowVector3d na, nb;  // normal of the side in patch a, in patch b
+  };
+  std::vector<Vote> votes;
+  // Noise level: the median angle between the normal lines of each point's own ball and of its
+  // best ball.
+  std::vector<double> within(n);
+  for (std::size_t i = 0; i < n; ++i)
+    within[i] = std::abs(N0.row(static_cast<Eigen::Index>(i)).dot(S.row(static_cast<Eigen::Index>(i))));
+  double crease_deg = params.crease_angle_deg;
+  if (!within.empty()) {
+    auto mid = within.begin() + static_cast<std::ptrdiff_t>(within.size() / 2);
+    std::nth_element(within.begin(), mid, within.end());
+    const double median_deg = std::acos(std::min(1.0, *mid)) / kDeg;
+    crease_deg = std::min(89.0, std::max(crease_deg, params.crease_noise_factor * median_deg));
+    res.noise_angle_deg = median_deg;
+  }
+  const double cos_crease = std::cos(crease_deg * kDeg);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t e = nb.offset[i]; e < nb.offset[i + 1]; ++e) {
+      const auto j = static_cast<std::size_t>(nb.index[e]);
+      const int pa = patch[i], pb = patch[j];
+      if (pa == pb) continue;
+      const auto ii = static_cast<Eigen::Index>(i), jj = static_cast<Eigen::Index>(j);
+      const Eigen::RowVector3d d = A.row(jj) - A.row(ii);
+      const double len = d.norm();
+      const double si = d.dot(S.row(ii)), sj = -d.dot(S.row(jj));
+      const double conv = len > 0 ? (si * sj >= 0 ? 1.0 : -1.0) * std::min(std::abs(si), std::abs(sj)) / len : 0.0;
+      if (pa < pb)
+        votes.push_back({pa, pb, S.row(ii).dot(S.row(jj)), conv, S.row(ii), S.row(jj)});
+      else
+        votes.push_back({pb, pa, S.row(ii).dot(S.row(jj)), conv, S.row(jj), S.row(ii)});
+    }
+  std::stable_sort(votes.begin(), votes.end(),
+                   [](const Vote& x, const Vote& y) { return x.a < y.a || (x.a == y.a && x.b < y.b); });
+  // Patch adjacency with the summed vote of the pair (CSR, both directions): the convexity sum
+  // where the mean normals of the two sides' boundary points are more than crease_angle_deg
+  // apart (as lines), the normal sum otherwise.
+  struct Edge {
+    int a, b;
+    double v;
+  };
+  std::vector<Edge> edges;
+  for (std::size_t k = 0; k < votes.size();) {
+    double dot = 0, conv = 0;
+    Eigen::RowVector3d na = Eigen::RowVector3d::Zero(), nbs = Eigen::RowVector3d::Zero();
+    std::size_t l = k;
+    for (; l < votes.size() && votes[l].a == votes[k].a && votes[l].b == votes[k].b; ++l) {
+      dot += votes[l].dot;
+      conv += votes[l].conv;
+      na += votes[l].na;
+      nbs += votes[l].nb;
+    }
+    const double la = na.norm(), lb = nbs.norm();
+    const bool crease = la > 0 && lb > 0 && std::abs(na.dot(nbs)) < cos_crease * la * lb &&
+                        std::min(patch_size[static_cast<std::size_t>(votes[k].a)],
+                                 patch_size[static_cast<std::size_t>(votes[k].b)]) >= min_size;
+    edges.push_back({votes[k].a, votes[k].b, crease ? conv : dot});
+    k = l;
+  }
+  std::vector<std::size_t> poff(np + 1, 0);
+  for (const Edge& e : edges) {
+    ++poff[static_cast<std::size_t>(e.a) + 1];
+    ++poff[static_cast<std::size_t>(e.b) + 1];
+  }
+  for (std::size_t k = 0; k < np; ++k) poff[k + 1] += poff[k];
+  std::vector<std::pair<int, double>> padj(poff[np]);
+  {
+    std::vector<std::size_t> fill(poff.begin(), poff.end() - 1);
+    for (const Edge& e : edges) {
+      padj[fill[static_cast<std::size_t>(e.a)]++] = {e.b, e.v};
+      padj[fill[static_cast<std::size_t>(e.b)]++] = {e.a, e.v};
+    }
+  }
+
+  // 3. Maximum spanning tree of |votes| per component, from its largest patch.
+  std::vector<int> patch_order(np);
+  for (std::size_t k = 0; k < np; ++k) patch_order[k] = static_cast<int>(k);
+  std::stable_sort(patch_order.begin(), patch_order.end(), [&](int a, int b) {
+    return patch_size[static_cast<std::size_t>(a)] > patch_size[static_cast<std::size_t>(b)];
+  });
+  Points sum_p = Points::Zero(static_cast<Eigen::Index>(np), 3), sum_n = Points::Zero(static_cast<Eigen::Index>(np), 3);
+  std::vector<double> sum_np(np, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    sum_p.row(patch[i]) += P.row(ii);
+    sum_n.row(patch[i]) += S.row(ii);
+    sum_np[static_cast<std::size_t>(patch[i])] += S.row(ii).dot(P.row(ii));
+  }
+  std::vector<double> sign(np, 0.0);
+  std::vector<int> component(np, -1);
+  using Item = std::pair<double, std::pair<int, int>>;  // (|vote|, (-patch, signed parent + 1))
+  std::priority_queue<Item> heap;
+  for (int root : patch_order) {
+    if (component[static_cast<std::size_t>(root)] >= 0) continue;
+    const int comp = res.components++;
+    std::vector<int> members;
+    heap.push({0.0, {-root, 0}});
+    while (!heap.empty()) {
+      const Item it = heap.top();
+      heap.pop();
+      const int u = -it.second.first;
+      const auto us = static_cast<std::size_t>(u);
+      if (component[us] >= 0) continue;
+      component[us] = comp;
+      members.push_back(u);
+      const int par = it.second.second;  // 0: root; else +-(parent + 1), sign = the vote's
+      sign[us] = par == 0 ? 1.0 : sign[static_cast<std::size_t>(std::abs(par) - 1)] * (par > 0 ? 1.0 : -1.0);
+      for (std::size_t k = poff[us]; k < poff[us + 1]; ++k) {
+        const int v = padj[k].first;
+        if (component[static_cast<std::size_t>(v)] >= 0) continue;
+        heap.push({std::abs(padj[k].second), {-v, padj[k].second >= 0 ? u + 1 : -(u + 1)}});
+      }
+    }
+    // Outward flip of the component (divergence theorem, as in orient_normals_mst):
+    // sum_i s_patch(i) n_i . (p_i - c) from per-patch sums.
+    Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
+    double count = 0;
+    for (int u : members) {
+      c += sum_p.row(u);
+      count += static_cast<double>(patch_size[static_cast<std::size_t>(u)]);
+    }
+    c /= count;
+    double flux = 0;
+    for (int u : members) flux += sign[static_cast<std::size_t>(u)] * (sum_np[static_cast<std::size_t>(u)] - sum_n.row(u).dot(c));
+    if (flux < 0)
+      for (int u : members) sign[static_cast<std::size_t>(u)] *= -1.0;
+  }
+  for (std::size_t i = 0; i < n; ++i) S.row(static_cast<Eigen::Index>(i)) *= sign[static_cast<std::size_t>(patch[i])];
+  log_debug("orient_normals_patches: ", np, " patches, ", edges.size(), " patch pairs, ", res.components,
+            " components");
+  // 4. The given normals follow the reference.
+  orient_normals_like(S, N);
+  return res;
 }
 
 void orient_normals_like(const Points& reference, Points& N) {

@@ -15,8 +15,43 @@ namespace rfeps::pipeline {
 
 /// How the PCA normals are oriented.
 enum class NormalOrientation {
-  Mst,           ///< MST propagation (default; needs no input normals)
+  Mst,           ///< MST propagation of sign(n_i . n_j) (Hoppe et al.; needs no input normals)
+  Patches,       ///< smooth patches joined by convexity votes across creases, orient_normals_patches()
   InputNormals,  ///< flip each PCA normal to agree with the given input normal (opt-in only)
+};
+
+/// Parameters of orient_normals_patches(). Not in the paper (which orients with PCL's MST method).
+struct PatchOrientationParams {
+  /// Region growing joins neighbours whose normal lines differ by at most this angle (degrees).
+  double smooth_angle_deg = 10.0;
+  /// ... and whose normal line differs from the patch seed's by at most this angle (degrees), so
+  /// that a patch cannot creep around a crease through a band of blended normals.
+  double patch_angle_deg = 20.0;
+  /// Neighbours in different patches whose normal lines differ by more than this angle (degrees)
+  /// vote by the convexity rule; closer ones vote by sign(n_i . n_j).
+  double crease_angle_deg = 10.0;
+  /// ... or by more than this multiple of the noise angle (the median angle between the normal
+  /// lines of a point's own ball and of its best ball), whichever is larger: at a smooth seam the mean
+  /// normals of the two sides differ by about the noise spread, since the patch tests sort the
+  /// noisy normals (measured on the 1%-noise sphere: up to ~30 degrees).
+  double crease_noise_factor = 2.0;
+  /// A seam counts as a crease only between patches of at least this many points (smaller
+  /// patches are noise fragments whose mean normals and convexity votes are unreliable).
+  int min_crease_patch_points = 30;
+  /// Throws InvalidInputError unless 0 < smooth_angle_deg <= patch_angle_deg < 90,
+  /// 0 <= crease_angle_deg < 90, crease_noise_factor >= 0 and min_crease_patch_points >= 1.
+  void validate() const;
+};
+
+/// Result of orient_normals_patches().
+struct PatchOrientationResult {
+  /// #P by 3 oriented sharp normals (sharp_pca_normals of the input points): the orientation
+  /// reference the other normals were oriented like.
+  Points reference;
+  std::vector<int> patch;  ///< #P smooth-patch index of each point
+  int components = 0;      ///< connected components of the neighbourhood graph
+  int patches = 0;         ///< smooth patches
+  double noise_angle_deg = 0;  ///< median angle between the own-ball and best-ball normal lines
 };
 
 /// PCA normals: for each point the eigenvector of the smallest eigenvalue of the covariance of its
@@ -44,6 +79,33 @@ Points sharp_pca_normals(const Points& P, const Neighbourhoods& nb);
 /// (edge weight 1 - |n_i . n_j|). Serial and deterministic. Returns the number of connected
 /// components (each seeded independently).
 int orient_normals_mst(const Points& P, const Neighbourhoods& nb, Points& N);
+
+/// Orients `N` (#P by 3, unit, modified in place) consistently, robustly across sharp edges of
+/// any dihedral angle. Reference normals are the sharp normals of P (face normals up to ~delta
+/// from an edge) with, as anchor a_i, the centroid of the ball they were fitted to. Serial and
+/// deterministic:
+/// 1. smooth patches by region growing (seeds by increasing PCA residual, ties: lowest index),
+///    oriented inside by sign(n_u . n_v) along the growth (angles <= smooth_angle_deg), with
+///    normal lines within patch_angle_deg of the seed's;
+/// 2. every neighbour pair (i, j) in different patches A, B gives two votes for the relative
+///    sign of A and B: the normal vote n_i . n_j, and the convexity vote: for oriented normals
+///    s_i = (a_j - a_i) . n_i and s_j = (a_i - a_j) . n_j have the same sign (both < 0 across a
+///    convex edge, both > 0 across a concave one) for any dihedral angle, so it is
+///    sign(s_i s_j) min(|s_i|, |s_j|) / |a_i - a_j|. Both are summed per patch pair; the pair
+///    is a crease, decided by the convexity sum, when both patches have at least
+///    min_crease_patch_points points and the summed normals of the two sides differ (as lines)
+///    by more than max(crease_angle_deg, crease_noise_factor x noise angle); otherwise the
+///    normal sum decides (it fails across acute creases, where oriented normals are more than
+///    90 degrees apart, which is why sign(n_i . n_j) propagation turns faces of thin wedges
+///    inward; the convexity vote is noisier, and biased towards "flip" by noise on flat faces,
+///    hence not used at smooth seams);
+/// 3. patches are oriented along a maximum spanning tree of |summed votes|, from the largest
+///    patch of each component; then each component is flipped as a whole when
+///    sum_i n_i . (p_i - centroid) < 0 (outward for closed shapes);
+/// 4. each row of N is flipped to agree with its reference normal.
+/// Throws InvalidInputError on invalid parameters or when P, N and nb differ in size.
+PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourhoods& nb, Points& N,
+                                              const PatchOrientationParams& params = {});
 
 /// Flips rows of `N` whose dot product with the matching row of `reference` is negative.
 /// Throws InvalidInputError when the sizes differ.

@@ -1,12 +1,17 @@
 // Accuracy and timing figures of the consolidation (paper steps 1-5) on analytic shapes:
-//   consolidation_figures [N] [shapes,comma,separated] [noise levels,comma,separated] [JSON section]
+//   consolidation_figures [N] [shapes,comma,separated] [noise levels,comma,separated] [JSON section] [hist]
 // prints one line per (shape, noise): edge points' distance to the GT feature edges (in delta),
-// coverage gap, mean squared distance to the GT surface before/after, orientation agreement,
-// edge-zone precision/recall against "within r of a GT edge", and per-stage times.
+// coverage gap, mean squared distance to the GT surface before/after, orientation agreement of
+// the step-1 normals with the GT normals (orient: n.g > 0; flip: n.g < -0.5; flipO: flips among
+// the points farther than 2 delta from the GT curves; inw: flips no GT face within 2 delta
+// supports; amb: -0.5 <= n.g <= 0, see tests/pipeline/orientation_checks.h), edge-zone
+// precision/recall against "within r of a GT edge", and per-stage times. With a 5th argument
+// "hist", each line is followed by the clear flips by distance to the GT curves.
 #include "config/consolidation_json.h"
 #include "pipeline/consolidate.h"
 #include "gt/shapes.h"
 #include "tests/pipeline/analytic_shapes.h"
+#include "tests/pipeline/orientation_checks.h"
 
 #include <nlohmann/json.hpp>
 
@@ -17,19 +22,6 @@
 #include <vector>
 
 namespace {
-// A built-in GT model (gt::make_shape) as a test shape: its mesh and its feature polylines as
-// segments. Names prefixed "analytic:" use the tests' analytic prisms instead.
-rfeps::test::AnalyticShape shape_by_name(const std::string& name) {
-  if (name.rfind("analytic:", 0) == 0) return rfeps::test::by_name(name.substr(9));
-  const rfeps::gt::ShapeModel m = rfeps::gt::make_shape(name);
-  rfeps::test::AnalyticShape s;
-  s.name = name;
-  s.mesh = m.mesh;
-  for (const auto& c : m.features.curves)
-    for (Eigen::Index k = 0; k + 1 < c.rows(); ++k) s.edges.push_back({c.row(k).transpose(), c.row(k + 1).transpose()});
-  return s;
-}
-
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
@@ -51,13 +43,14 @@ int main(int argc, char** argv) {
   const auto levels = split(argc > 3 ? argv[3] : "0,0.0025,0.005,0.01");
   pipeline::ConsolidationParams params;
   if (argc > 4) params = config::consolidation_from_json(nlohmann::json::parse(argv[4]));
-  std::printf("%-9s %6s %6s %6s %6s %8s %8s %8s %7s %9s %9s %7s %6s %6s | %5s %5s %5s %5s %5s %5s %5s\n", "shape",
-              "noise", "zone", "edge", "in.1d", "med/d", "p95/d", "gap/d", "orient", "msd_in", "msd_out", "msdE/d2",
+  const bool hist = argc > 5 && std::string(argv[5]) == "hist";
+  std::printf("%-9s %6s %6s %6s %6s %8s %8s %8s %7s %7s %7s %7s %7s %9s %9s %7s %6s %6s | %5s %5s %5s %5s %5s %5s %5s\n", "shape",
+              "noise", "zone", "edge", "in.1d", "med/d", "p95/d", "gap/d", "orient", "flip", "flipO", "inw", "amb", "msd_in", "msd_out", "msdE/d2",
               "prec", "rec", "T0", "T1", "T2", "T3", "T4", "T5", "tot");
   for (const auto& name : shapes)
     for (const auto& lv : levels) {
       const double level = std::stod(lv);
-      const test::SampledShape s = test::sample(shape_by_name(name), n, level, 7);
+      const test::SampledShape s = test::sample(test::builtin_shape(name), n, level, 7);
       PointCloud in;
       in.P = s.cloud.P;
       const pipeline::ConsolidationResult r = pipeline::consolidate(in, params);
@@ -75,8 +68,7 @@ int main(int argc, char** argv) {
       msde /= std::max<double>(1.0, static_cast<double>(de.size()));
       const Points E = r.cloud.P.bottomRows(r.cloud.P.rows() - np);
       const double gap = test::largest_edge_gap(s.shape, E, 0.5 * delta);
-      std::size_t agree = 0;
-      for (Eigen::Index i = 0; i < np; ++i) agree += r.step1_normals.row(i).dot(s.cloud.N.row(i)) > 0;
+      const test::OrientationBreakdown ob = test::orientation_breakdown(s.shape, in.P, r.step1_normals, s.cloud.N, delta);
       const double msd_in = test::mean_squared_distance(s.shape, in.P);
       const double msd_out = test::mean_squared_distance(s.shape, r.cloud.P, 0, np);
       std::size_t tp = 0, fp = 0, fn = 0;
@@ -88,12 +80,18 @@ int main(int argc, char** argv) {
         fn += truth && !got;
       }
       const auto& T = r.times;
-      std::printf("%-9s %6.4f %6zu %6zu %6.3f %8.4f %8.4f %8.2f %7.4f %9.3e %9.3e %7.4f %6.3f %6.3f | %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f\n",
+      std::printf("%-9s %6.4f %6zu %6zu %6.3f %8.4f %8.4f %8.2f %7.4f %7.4f %7.4f %7.4f %7.4f %9.3e %9.3e %7.4f %6.3f %6.3f | %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f\n",
                   name.c_str(), level, r.edge_zone_points, r.edge_points,
                   de.empty() ? 0.0 : static_cast<double>(within) / static_cast<double>(de.size()), quantile(de, 0.5),
-                  quantile(de, 0.95), gap / delta, static_cast<double>(agree) / static_cast<double>(np), msd_in,
+                  quantile(de, 0.95), gap / delta, ob.agree_fraction(), ob.flip_fraction(), ob.flip_outside_fraction(),
+                  ob.inward_fraction(), ob.ambiguous_fraction(), msd_in,
                   msd_out, msde / (delta * delta), tp + fp ? double(tp) / double(tp + fp) : 0.0,
                   tp + fn ? double(tp) / double(tp + fn) : 0.0, T.t0, T.t1, T.t2, T.t3, T.t4, T.t5, T.total());
+      if (hist)
+        std::printf("  flips by distance to the GT curves / delta: [0,1) %zu  [1,2) %zu  [2,4) %zu  [4,8) %zu  >=8 %zu"
+                    "  (of %zu points, %zu farther than 2 delta)\n",
+                    ob.flip_by_distance[0], ob.flip_by_distance[1], ob.flip_by_distance[2], ob.flip_by_distance[3],
+                    ob.flip_by_distance[4], ob.points, ob.outside);
       std::fflush(stdout);
     }
   return 0;

@@ -36,6 +36,15 @@ TEST(ConsolidationJson, DefaultsRoundTripAndOverrides) {
   EXPECT_EQ(p.perturbation.seed, 9u);
   EXPECT_EQ(p.neighbourhood.radius, 3.0);
   EXPECT_EQ(consolidation_to_json(p)["denoise"]["scaling"], "normalized");
+  const auto o = consolidation_from_json(json::parse(
+      R"({"denoise": {"orientation": "mst", "patch_orientation": {"patch_angle_deg": 25, "min_crease_patch_points": 7}}})"));
+  EXPECT_EQ(o.denoise.orientation, pipeline::NormalOrientation::Mst);
+  EXPECT_EQ(o.denoise.patch_orientation.patch_angle_deg, 25.0);
+  EXPECT_EQ(o.denoise.patch_orientation.min_crease_patch_points, 7);
+  EXPECT_EQ(o.denoise.patch_orientation.smooth_angle_deg, pipeline::PatchOrientationParams().smooth_angle_deg);
+  EXPECT_EQ(consolidation_to_json(o)["denoise"]["patch_orientation"]["patch_angle_deg"], 25.0);
+  EXPECT_EQ(consolidation_from_json(json::parse(R"({"denoise": {"orientation": "patches"}})")).denoise.orientation,
+            pipeline::NormalOrientation::Patches);
 }
 
 TEST(ConsolidationJson, ErrorsNameTheKeyPath) {
@@ -51,6 +60,11 @@ TEST(ConsolidationJson, ErrorsNameTheKeyPath) {
   EXPECT_NE(error_of(json::parse(R"({"edge_points": {"mu": -1}})")).find("consolidation.edge_points"),
             std::string::npos);
   EXPECT_EQ(error_of(json::parse("[1]")), "consolidation: expected an object");
+  EXPECT_EQ(error_of(json::parse(R"({"denoise": {"patch_orientation": {"angle": 1}}})")),
+            "consolidation.denoise.patch_orientation.angle: unknown key");
+  EXPECT_NE(error_of(json::parse(R"({"denoise": {"patch_orientation": {"patch_angle_deg": 95}}})"))
+                .find("consolidation.denoise"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -1,6 +1,13 @@
 rfeps_add_test(test_pipeline
   SOURCES test_denoise.cpp test_edge_zone.cpp test_stages.cpp test_consolidate.cpp
   LIBS rfeps::pipeline rfeps::gt)
+rfeps_add_test(test_orientation
+  SOURCES test_orientation.cpp
+  LIBS rfeps::pipeline rfeps::gt)
+rfeps_add_test(test_orientation_long
+  SOURCES test_orientation_long.cpp
+  LIBS rfeps::pipeline rfeps::gt
+  LABELS long)
 rfeps_add_test(test_pipeline_long
   SOURCES test_consolidate_long.cpp
   LIBS rfeps::pipeline rfeps::gt

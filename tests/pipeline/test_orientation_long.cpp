@@ -1,0 +1,48 @@
+// Orientation of the step-1 normals at 50K samples (issue 4's size), every built-in shape, clean
+// and at 0.5% noise, step 1 with the Patches orientation (long: ~1 s per case on 2 cores).
+#include "pipeline/denoise.h"
+#include "pipeline/neighbourhood.h"
+#include "tests/pipeline/orientation_checks.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+namespace rfeps::pipeline {
+namespace {
+
+test::OrientationBreakdown step1_breakdown(const std::string& shape, double noise) {
+  const test::SampledShape s = test::sample(test::builtin_shape(shape), 50000, noise, 7);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  DenoiseParams dp;
+  dp.orientation = NormalOrientation::Patches;
+  const DenoiseResult d = denoise(s.cloud.P, nbr.nb, nbr.delta, dp);
+  const test::OrientationBreakdown b = test::orientation_breakdown(s.shape, s.cloud.P, d.N, s.cloud.N, nbr.delta);
+  std::printf("%-9s noise %.4f: agree %.4f  flip %.4f  flip beyond 2 delta %.4f  inward %.4f  ambiguous %.4f\n",
+              shape.c_str(), noise, b.agree_fraction(), b.flip_fraction(), b.flip_outside_fraction(),
+              b.inward_fraction(), b.ambiguous_fraction());
+  return b;
+}
+
+class OrientationLong : public ::testing::TestWithParam<const char*> {};
+
+// Bounds and the exclusion of wedge150 as in test_orientation.cpp (20K): inward <= 0.1% clean,
+// < 1% at 0.5% noise.
+TEST_P(OrientationLong, Clean50K) {
+  const test::OrientationBreakdown b = step1_breakdown(GetParam(), 0.0);
+  EXPECT_LE(b.inward_fraction(), 0.001);
+}
+
+TEST_P(OrientationLong, HalfPercentNoise50K) {
+  const test::OrientationBreakdown b = step1_breakdown(GetParam(), 0.005);
+  EXPECT_LT(b.inward_fraction(), 0.01);
+}
+
+INSTANTIATE_TEST_SUITE_P(BuiltIn, OrientationLong,
+                         ::testing::Values("cube", "block", "lbracket", "cylinder", "sphere", "wedge30", "wedge60",
+                                           "wedge90", "wedge120"),
+                         [](const ::testing::TestParamInfo<const char*>& i) { return std::string(i.param); });
+
+}  // namespace
+}  // namespace rfeps::pipeline
