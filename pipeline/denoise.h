@@ -42,7 +42,15 @@ struct DenoiseParams {
   /// 0.606), although the generated edge points of a clean cube lie less often within 0.1 delta
   /// of the true edge (the Paper form's residual is closer to pure PCA there).
   DenoiseScaling scaling = DenoiseScaling::Normalized;
-  /// Orientation of the initial PCA normals (the paper uses PCL's consistent orientation).
+  /// Orientation of the normals (the paper uses PCL's consistent orientation, i.e. Mst: the
+  /// initial PCA normals are oriented, the later ones follow them). Patches (our addition) orients
+  /// the sharp normals of the denoised points instead (orient_normals_patches), after the
+  /// optimization (eq:denoise_init is even in each n_i). Measured with consolidation_figures
+  /// (50K, seed 7; fraction of clear flips no GT face within 2 delta supports, mst -> patches):
+  /// clean wedge30 0.31 -> 0.0000, wedge90 0.33 -> 0.0000, wedge120 0.45 -> 0.0000; 0.5% noise
+  /// cube 0.0036 -> 0.0001, block 0.0045 -> 0.0002, wedge120 0.42 -> 0.006; but at 1% noise
+  /// lbracket 0.18 -> 0.39 and wedge90 0.31 -> 0.39, and wedge150 fails with both (~0.42), so
+  /// Mst stays the default.
   NormalOrientation orientation = NormalOrientation::Mst;
   /// Parameters of the Patches orientation (our addition; unused by the other methods).
   PatchOrientationParams patch_orientation;
