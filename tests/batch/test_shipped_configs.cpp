@@ -3,6 +3,7 @@
 #include "batch/cases.h"
 #include "batch/experiment.h"
 #include "batch/manifest.h"
+#include "config/pipeline_config.h"
 #include "core/errors.h"
 
 #include <gtest/gtest.h>
@@ -66,6 +67,15 @@ TEST(ShippedConfigs, ExperimentsParseAndExpand) {
   const std::vector<Case> cases = expand_cases(smoke, sm);
   ASSERT_EQ(cases.size(), 4u);
   EXPECT_EQ(cases[1].id, "cube/noise0.005/seed1/default/rfeps+rpd");
+}
+
+TEST(ShippedConfigs, PipelineConfigsParseToTheirStatedValues) {
+  const config::PipelineConfig paper = config::read_pipeline_config(kConfigs + "paper_defaults.json");
+  EXPECT_EQ(paper.consolidation.denoise.xi, pipeline::DenoiseParams().xi);
+  const config::PipelineConfig noisy = config::read_pipeline_config(kConfigs + "noisy_scans.json");
+  EXPECT_EQ(noisy.consolidation.denoise.xi, 0.01);
+  EXPECT_EQ(noisy.consolidation.denoise.max_iterations, 30);
+  EXPECT_EQ(noisy.consolidation.refine_points.max_iterations, pipeline::RefinePointsParams().max_iterations);
 }
 
 TEST(ShippedConfigs, CgalManifestNeedsTheExtractedMeshes) {
