@@ -13,6 +13,8 @@
 #include "tests/pipeline/analytic_shapes.h"
 #include "tests/pipeline/orientation_checks.h"
 
+#include "bench/pipeline/figures_util.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -22,18 +24,8 @@
 #include <vector>
 
 namespace {
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string t;
-  while (std::getline(ss, t, ',')) out.push_back(t);
-  return out;
-}
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
+using rfeps::figures::quantile;
+using rfeps::figures::split;
 }  // namespace
 
 int main(int argc, char** argv) {

@@ -7,6 +7,9 @@
 #include "pipeline/consolidate.h"
 #include "pipeline/pca_normals.h"
 #include "tests/pipeline/analytic_shapes.h"
+#include "tests/pipeline/orientation_checks.h"
+
+#include "bench/pipeline/figures_util.h"
 
 #include <nlohmann/json.hpp>
 
@@ -20,27 +23,8 @@
 namespace {
 using namespace rfeps;
 
-test::AnalyticShape shape_by_name(const std::string& name) {
-  const gt::ShapeModel m = gt::make_shape(name);
-  test::AnalyticShape s;
-  s.name = name;
-  s.mesh = m.mesh;
-  for (const auto& c : m.features.curves)
-    for (Eigen::Index k = 0; k + 1 < c.rows(); ++k) s.edges.push_back({c.row(k).transpose(), c.row(k + 1).transpose()});
-  return s;
-}
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string t;
-  while (std::getline(ss, t, ',')) out.push_back(t);
-  return out;
-}
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
+using rfeps::figures::quantile;
+using rfeps::figures::split;
 double mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
@@ -114,7 +98,7 @@ int main(int argc, char** argv) {
   for (const auto& name : shapes)
     for (const auto& lv : levels) {
       const double level = std::stod(lv);
-      const test::SampledShape ss = test::sample(shape_by_name(name), N, level, 7);
+      const test::SampledShape ss = test::sample(test::builtin_shape(name), N, level, 7);
       const test::AnalyticShape& S = ss.shape;
       const Planes pl = planes_of(S.mesh);
       // Steps as in consolidate() (the shapes are already in [-0.5,0.5]^3 up to the similarity).
