@@ -3,7 +3,6 @@
 #include "baselines/normals.h"
 #include "baselines/registry.h"
 #include "core/errors.h"
-#include "core/spacing.h"
 #include "core/io.h"
 #include "core/stopwatch.h"
 #include "eval/report.h"
@@ -94,9 +93,7 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
                              {"holes_unfilled", r.repair.holes_unfilled}, {"feature_lines", r.features.size()},
                              {"delta", r.delta}};
   } else if (rm == "spr") {
-    // delta 0 = automatic, as in pipeline::reconstruct (the spacing of the cloud reconstructed).
-    const double delta =
-        cfg.reconstruction.delta > 0 ? cfg.reconstruction.delta : average_spacing(consolidated.P, 6);
+    const double delta = cfg.reconstruction.resolved_delta(consolidated.P);  // as pipeline::reconstruct
     pipeline::BaseSurfaceResult b = pipeline::base_surface(consolidated, cfg.reconstruction.base, delta);
     mesh = std::move(b.mesh);
     out["times"].update({{"spr", b.seconds}, {"reconstruction", b.seconds}});

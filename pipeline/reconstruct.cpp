@@ -22,6 +22,12 @@ void ReconstructionParams::validate() const {
                             std::to_string(delta));
 }
 
+double ReconstructionParams::resolved_delta(const Points& P) const {
+  const double d = delta > 0 ? delta : average_spacing(P, 6);
+  if (!(d > 0)) throw InvalidInputError("reconstruct: the point spacing is zero (all points coincide?)");
+  return d;
+}
+
 ReconstructionResult reconstruct(const PointCloud& cloud, const ReconstructionParams& params,
                                  const ProgressCallback& progress) {
   Stopwatch total;
@@ -49,9 +55,7 @@ ReconstructionResult reconstruct(const PointCloud& cloud, const ReconstructionPa
   report(0.0);
 
   ReconstructionResult r;
-  r.delta = params.delta > 0 ? params.delta : average_spacing(cloud.P, 6);
-  if (!(r.delta > 0))
-    throw InvalidInputError("reconstruct: the point spacing is zero (all points coincide?)");
+  r.delta = params.resolved_delta(cloud.P);
 
   {
     Stopwatch sw;

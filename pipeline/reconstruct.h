@@ -27,6 +27,9 @@ struct ReconstructionParams {
   double delta = 0.0;
   /// Throws InvalidInputError naming the offending field.
   void validate() const;
+  /// The spacing to use for the #P by 3 points `P`: `delta` if set, else the mean distance to the
+  /// 6 nearest neighbours. Throws InvalidInputError when that is zero (all points coincide).
+  double resolved_delta(const Points& P) const;
 };
 
 /// Output of reconstruct().

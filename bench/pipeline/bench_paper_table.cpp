@@ -10,7 +10,6 @@
 //   cloud (includes step 0, the neighbourhoods, and the feature-line extraction, which no row has).
 // Wall time (UseRealTime), milliseconds. Run via scripts/bench_paper_table.sh.
 #include "core/normalize.h"
-#include "core/spacing.h"
 #include "core/spatial_order.h"
 #include "gt/sampling.h"
 #include "gt/shapes.h"
@@ -101,7 +100,7 @@ const StageInputs& inputs(std::size_t n) {
       if (!s.ez.in_zone[static_cast<std::size_t>(i)]) s.N4.row(i) = S.row(i);
   }
   s.consolidated = consolidate(s.raw, p).cloud;
-  s.delta = average_spacing(s.consolidated.P, 6);
+  s.delta = ReconstructionParams{}.resolved_delta(s.consolidated.P);
   s.base = base_surface(s.consolidated, ReconstructionParams{}.base, s.delta).mesh;
   return s;
 }
