@@ -111,10 +111,17 @@ json execute_case(const batch::Case& c, const std::string& case_dir, Consolidati
   return r;
 }
 
+std::string case_executor_version(const batch::Case& c) {
+  std::string v = kExecutorVersion;
+  if (c.method.consolidation == "rfeps") v += std::string("/") + kRfepsConsolidationVersion;
+  return v;
+}
+
 batch::Executor make_case_executor(std::shared_ptr<ConsolidationMemo> memo) {
   if (!memo) memo = std::make_shared<ConsolidationMemo>();
   batch::Executor ex;
   ex.version = kExecutorVersion;
+  ex.case_version = case_executor_version;
   ex.run = [memo](const batch::Case& c, const std::string& dir) { return execute_case(c, dir, memo.get()); };
   ex.group_key = consolidation_key;
   return ex;

@@ -25,6 +25,14 @@ namespace rfeps::app {
 
 /// Recorded in every case.json; a finished case is reused only by the same version.
 inline constexpr const char* kExecutorVersion = "pipeline-2";
+/// Version of the `rfeps` consolidation's defaults (steps 1-5), appended to kExecutorVersion for
+/// the cases that use it, so that changing those defaults recomputes exactly those cases.
+/// 2: step 1 with feature-preserving neighbourhoods (denoise.filter_angle_deg 30, filter_source
+/// denoised) and xi 0.01 with 30 L-BFGS iterations.
+inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-2";
+/// The executor version recorded for case `c`: kExecutorVersion, plus "/" and
+/// kRfepsConsolidationVersion when `c` consolidates with rfeps.
+std::string case_executor_version(const batch::Case& c);
 
 /// Seed of the surface sampling of a case: the case seed itself, so `rfeps sample --seed S`
 /// reproduces the same input cloud.

@@ -1,4 +1,4 @@
-// `rfeps batch --manifest JSON --config JSON --out DIR [--jobs N] [--shard I/N] [--retry-failed]`
+// `rfeps batch --manifest JSON --config JSON --out DIR [--jobs N] [--shard I/N] [--methods LIST] [--retry-failed]`
 #include "app/batch_executor.h"
 #include "app/commands.h"
 #include "batch/cases.h"
@@ -49,6 +49,7 @@ void draw_bar(const batch::Progress& p) {
 Command add_batch_command(CLI::App& app) {
   struct Opts {
     std::string manifest, config, out, shard = "0/1";
+    std::vector<std::string> methods;
     std::size_t jobs = 1;
     int omp_threads = 0;
     bool retry_failed = false, dry_run = false;
@@ -69,12 +70,17 @@ Command add_batch_command(CLI::App& app) {
   sub->add_option("--shard", o->shard,
                   "Run slice I of N (0-based): the cases at positions I, I+N, ... of the id-sorted list")
       ->capture_default_str();
+  sub->add_option("--methods", o->methods,
+                  "Run only these methods: ids such as rfeps+rpd, or consolidation methods such as rfeps "
+                  "(comma-separated; case ids and hashes unchanged)")
+      ->delimiter(',');
   sub->add_flag("--retry-failed", o->retry_failed, "Rerun cases whose case.json says failed");
   sub->add_flag("--dry-run", o->dry_run, "List the cases of the shard (id and hash) without running them");
   return {sub, [o] {
             const batch::Manifest manifest = batch::load_manifest(o->manifest, check_builtin_shape);
             const batch::Experiment experiment = batch::load_experiment(o->config);
-            const std::vector<batch::Case> cases = batch::expand_cases(manifest, experiment);
+            std::vector<batch::Case> cases = batch::expand_cases(manifest, experiment);
+            if (!o->methods.empty()) cases = batch::select_methods(cases, o->methods);
             batch::RunOptions opt;
             opt.jobs = o->jobs;
             opt.shard = batch::parse_shard(o->shard);

@@ -63,4 +63,22 @@ std::vector<Case> expand_cases(const Manifest& manifest, const Experiment& x) {
   return out;
 }
 
+std::vector<Case> select_methods(const std::vector<Case>& cases, const std::vector<std::string>& methods) {
+  std::vector<Case> out;
+  std::set<std::string> used;
+  for (const Case& c : cases)
+    for (const std::string& m : methods)
+      if (m == c.method.id() || m == c.method.consolidation) {
+        out.push_back(c);
+        used.insert(m);
+        break;
+      }
+  for (const std::string& m : methods)
+    if (!used.count(m))
+      throw InvalidInputError("--methods: '" + m + "' selects no case of the experiment (give a method id such as " +
+                              (cases.empty() ? std::string("rfeps+rpd") : cases.front().method.id()) +
+                              " or a consolidation method)");
+  return out;
+}
+
 }  // namespace rfeps::batch

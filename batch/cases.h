@@ -52,6 +52,12 @@ std::string hash_definition(const nlohmann::json& definition);
 /// Throws InvalidInputError if two cases would get the same id.
 std::vector<Case> expand_cases(const Manifest& manifest, const Experiment& experiment);
 
+/// The cases whose method is one of `methods`: a method id ("rfeps+rpd") or a consolidation
+/// method ("rfeps" = every rfeps+* combination). Ids, hashes and axis order are unchanged, so a
+/// later run of the whole experiment into the same folder reuses them. Throws InvalidInputError
+/// naming a method that selects no case.
+std::vector<Case> select_methods(const std::vector<Case>& cases, const std::vector<std::string>& methods);
+
 /// Noise folder name: "noise0", "noise0.005".
 std::string noise_label(double noise);
 

@@ -191,7 +191,7 @@ BatchResult run_batch(const std::vector<Case>& cases, const std::string& out_dir
     const Case& c = cases[mine[k]];
     const fs::path dir = fs::path(out_dir) / c.id;
     const std::string record = (dir / "case.json").string();
-    const RecordState st = inspect_case_record(record, c, executor.version);
+    const RecordState st = inspect_case_record(record, c, executor.version_of(c));
     result.cases[k].id = c.id;
     if (st == RecordState::Ok) {
       result.cases[k].status = CaseStatus::ReusedOk;
@@ -284,7 +284,7 @@ BatchResult run_batch(const std::vector<Case>& cases, const std::string& out_dir
         rec["dataset"] = c.dataset;
         rec["experiment"] = c.experiment;
         rec["parameters"] = params;
-        rec["executor"] = executor.version;
+        rec["executor"] = executor.version_of(c);
         rec["version"] = versions;
         rec["threads"] = {{"jobs", options.jobs}, {"omp_per_case", omp_threads}, {"cores", cores}};
         rec["host"] = host;

@@ -52,6 +52,11 @@ struct Executor {
   /// A finished case is reused only when its recorded version matches, so wiring in new stages
   /// invalidates old results.
   std::string version;
+  /// Optional: the version of one case, when parts of the executor change independently (e.g. the
+  /// defaults of one consolidation method: only its cases are recomputed). Empty: `version`.
+  std::function<std::string(const Case&)> case_version;
+  /// case_version(c) when set, else version.
+  std::string version_of(const Case& c) const { return case_version ? case_version(c) : version; }
   RunFn run;
   /// Optional: the key of the work a case shares with other cases (e.g. the consolidation of one
   /// input by one method, which every reconstruction method of that input reuses). Cases of the

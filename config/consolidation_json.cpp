@@ -90,6 +90,8 @@ class ObjectReader {
 
 const std::vector<std::pair<std::string, pipeline::DenoiseScaling>> kScaling = {
     {"paper", pipeline::DenoiseScaling::Paper}, {"normalized", pipeline::DenoiseScaling::Normalized}};
+const std::vector<std::pair<std::string, pipeline::FilterSource>> kFilterSource = {
+    {"input", pipeline::FilterSource::Input}, {"denoised", pipeline::FilterSource::Denoised}};
 const std::vector<std::pair<std::string, pipeline::NormalOrientation>> kOrientation = {
     {"mst", pipeline::NormalOrientation::Mst},
     {"patches", pipeline::NormalOrientation::Patches},
@@ -165,6 +167,8 @@ pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::
       o.integer("min_crease_patch_points", p.denoise.patch_orientation.min_crease_patch_points);
     });
     s.boolean("sharp_normals", p.denoise.sharp_normals);
+    s.number("filter_angle_deg", p.denoise.filter_angle_deg);
+    s.enumeration("filter_source", p.denoise.filter_source, kFilterSource);
     s.integer("max_iterations", p.denoise.max_iterations);
     s.number("relative_tolerance", p.denoise.relative_tolerance);
     s.integer("memory", p.denoise.memory);
@@ -242,6 +246,8 @@ json consolidation_to_json(const pipeline::ConsolidationParams& p) {
                     {"crease_noise_factor", p.denoise.patch_orientation.crease_noise_factor},
                     {"min_crease_patch_points", p.denoise.patch_orientation.min_crease_patch_points}}},
                   {"sharp_normals", p.denoise.sharp_normals},
+                  {"filter_angle_deg", p.denoise.filter_angle_deg},
+                  {"filter_source", name_of(p.denoise.filter_source, kFilterSource)},
                   {"max_iterations", p.denoise.max_iterations},
                   {"relative_tolerance", p.denoise.relative_tolerance},
                   {"memory", p.denoise.memory}};

@@ -17,6 +17,8 @@ void DenoiseParams::validate() const {
   if (max_iterations < 0) throw InvalidInputError("denoise.max_iterations must be >= 0");
   if (!(relative_tolerance >= 0)) throw InvalidInputError("denoise.relative_tolerance must be >= 0");
   if (memory < 1) throw InvalidInputError("denoise.memory must be >= 1");
+  if (!(filter_angle_deg >= 0 && filter_angle_deg < 90))
+    throw InvalidInputError("denoise.filter_angle_deg must be in [0, 90)");
   try {
     patch_orientation.validate();
   } catch (const InvalidInputError& e) {
@@ -25,7 +27,7 @@ void DenoiseParams::validate() const {
 }
 
 DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, double delta,
-                                   const DenoiseParams& params)
+                                   const DenoiseParams& params, const Points* filter_normals)
     : P_(P), nb_(nb), delta_(delta), params_(params) {
   if (nb.size() != static_cast<std::size_t>(P.rows()))
     throw InvalidInputError("denoise: the neighbourhoods do not match the points");
@@ -40,6 +42,27 @@ DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, do
   gn_.resize(n, 3);
   w_.resize(3 * nb.index.size());
   f_.resize(static_cast<std::size_t>(n));
+  keep_.assign(nb.index.size(), 1);
+  kept_.resize(static_cast<std::size_t>(n));
+  if (params.filter_angle_deg > 0) {
+    Points own;
+    if (!filter_normals) own = sharp_pca_normals(P, nb);
+    const Points& S = filter_normals ? *filter_normals : own;
+    if (S.rows() != n) throw InvalidInputError("denoise: one filter normal per point is needed");
+    const double c = std::cos(params.filter_angle_deg * M_PI / 180.0);
+#pragma omp parallel for schedule(static)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto s = static_cast<std::size_t>(i);
+      for (std::size_t e = nb.offset[s]; e < nb.offset[s + 1]; ++e)
+        keep_[e] = std::abs(S.row(i).dot(S.row(static_cast<Eigen::Index>(nb.index[e])))) >= c ? 1 : 0;
+    }
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto s = static_cast<std::size_t>(i);
+    double k = 0;
+    for (std::size_t e = nb.offset[s]; e < nb.offset[s + 1]; ++e) k += keep_[e];
+    kept_[s] = k;
+  }
 }
 
 Eigen::VectorXd DenoiseObjective::initial_x(const Points& N) const {
@@ -93,15 +116,20 @@ double DenoiseObjective::operator()(const Eigen::VectorXd& x, Eigen::VectorXd* g
     const Eigen::Vector3d qi = q_.row(i).transpose(), ni = n_.row(i).transpose();
     Eigen::Vector3d g = Eigen::Vector3d::Zero();
     for (std::size_t e = b0; e < b1; ++e) {
+      if (!keep_[e]) continue;
       const Eigen::Vector3d d = qi - q_.row(nb_.index[e]).transpose();
       g += d.dot(ni) * d;
     }
-    const double k = static_cast<double>(b1 - b0);
+    const double k = std::max(1.0, kept_[s]);
     const double c = paper ? 1.0 : 1.0 / (k * k * d2 * d2);
     f_[s] = c * g.squaredNorm();
     if (!grad) continue;
     Eigen::Vector3d own = Eigen::Vector3d::Zero(), mg = Eigen::Vector3d::Zero();
     for (std::size_t e = b0; e < b1; ++e) {
+      if (!keep_[e]) {
+        w_[3 * e] = w_[3 * e + 1] = w_[3 * e + 2] = 0;
+        continue;
+      }
       const Eigen::Vector3d d = qi - q_.row(nb_.index[e]).transpose();
       const double a = d.dot(ni), b = d.dot(g);
       const Eigen::Vector3d w = 2.0 * c * (b * ni + a * g);
@@ -169,7 +197,27 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
   // (eq:denoise_init is even in each n_i: the Patches orientation is applied afterwards, to the
   // less noisy denoised points.)
 
-  DenoiseObjective obj(P, nb, delta, params);
+  // filter_angle_deg (our deviation): start from the sharp normals, oriented like the PCA ones,
+  // which also decide which neighbours enter M_i.
+  Points sharp, filter;
+  if (params.filter_angle_deg > 0) {
+    sharp = sharp_pca_normals(P, nb);
+    if (params.filter_source == FilterSource::Denoised) {
+      DenoiseParams first = params;
+      first.filter_angle_deg = 0;
+      first.sharp_normals = true;
+      // Each point keeps its input sharp normal where the first run agrees with it within the
+      // filter angle (exact on clean faces), and takes the first run's normal elsewhere (noise).
+      const Points D = denoise(P, nb, delta, first, input_normals).N;
+      const double c = std::cos(params.filter_angle_deg * M_PI / 180.0);
+      for (Eigen::Index i = 0; i < P.rows(); ++i)
+        if (std::abs(sharp.row(i).dot(D.row(i))) < c) sharp.row(i) = D.row(i);
+    }
+    filter = sharp;
+    if (!patches) orient_normals_like(N, sharp);  // (Patches orients after the optimization)
+    N = sharp;
+  }
+  DenoiseObjective obj(P, nb, delta, params, params.filter_angle_deg > 0 ? &filter : nullptr);
   Eigen::VectorXd x = obj.initial_x(N);
   Eigen::VectorXd g;
   const double f0 = obj(x, &g);

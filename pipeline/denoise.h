@@ -31,9 +31,26 @@ enum class DenoiseScaling {
   Normalized,
 };
 
+/// Which normals decide the feature-preserving neighbourhoods of DenoiseParams::filter_angle_deg.
+enum class FilterSource {
+  Input,     ///< sharp_pca_normals of the input points
+  /// Per point, the input's sharp normal where the sharp normal of a first, unfiltered run of
+  /// step 1 agrees with it within filter_angle_deg, else that first run's normal (twice the time).
+  /// These are also the normals the optimization starts from.
+  Denoised,
+};
+
 struct DenoiseParams {
-  /// xi of eq:denoise_init: balance between planarity and fidelity (paper default 0.1).
-  double xi = 0.1;
+  /// xi of eq:denoise_init: balance between planarity and fidelity. Paper default 0.1; ours 0.01
+  /// (our deviation, with the Normalized scaling and the feature filter below; xi = 0.1,
+  /// filter_angle_deg = 0 and max_iterations = 10 give the paper's step 1 with our scaling).
+  /// Measured over 7 models (cube, block, L-bracket, cylinder, sphere, fandisk, anchor; 50K points,
+  /// seed 1, RFEPS + RPD, results/feature_filter_7models/summary.md), means of xi 0.1 / 10
+  /// iterations / no filter vs these defaults: EF1 0.798 vs 0.807 clean, 0.491 vs 0.715 at 0.25%
+  /// noise, 0.237 vs 0.393 at 0.5%, 0.184 vs 0.197 at 1%; at 0.5% F1 0.631 vs 0.730 and NC 0.801
+  /// vs 0.895; at 1% F1 0.397 vs 0.461. Without the filter xi = 0.01 rounds clean edges (clean
+  /// EF1 0.722).
+  double xi = 0.01;
   /// Which form of eq:denoise_init is minimized (see DenoiseScaling). Default: Normalized (our
   /// deviation; Paper keeps the equation as written). Measured with `rfeps run`, 50K points,
   /// seed 1, evaluation of METRICS.md: at 0.5% noise Normalized gives block CD x1e4 0.213 vs
@@ -60,16 +77,32 @@ struct DenoiseParams {
   /// edge from step 2 (Angle(n1,n2) stays below pi/6 at the edge) and tilts the tangent planes
   /// step 5 intersects. See sharp_pca_normals().
   bool sharp_normals = true;
+  /// Feature-preserving neighbourhoods for eq:denoise_init (our deviation; 0 = the paper, where
+  /// every r-ball neighbour enters M_i). When > 0, p_j enters M_i only if the sharp PCA normals
+  /// (sharp_pca_normals) of the input points p_i and p_j, unoriented, are within this angle
+  /// (degrees), the Normalized scaling divides by the number of neighbours kept, and the
+  /// optimization starts from those sharp normals (oriented like the PCA ones) instead of the PCA
+  /// normals, so that a clean piecewise-planar input is a minimizer (eps = 0). Without it
+  /// the minimizer bends the two faces of a clean sharp edge towards each other (points within
+  /// 0.5 delta of a clean cube edge move 0.20 delta off their face plane).
+  /// Default 30 (= the pi/6 of eq:refinement's Neigh'); measured: see xi.
+  double filter_angle_deg = 30.0;
+  /// The normals of the filter_angle_deg test (see FilterSource). Default Denoised: the sharp
+  /// normals of a noisy input alone exclude too many neighbours at 1% noise (Input, xi 0.1:
+  /// CD x1e4 0.588 vs 0.489 without the filter).
+  FilterSource filter_source = FilterSource::Denoised;
   /// L-BFGS iteration cap (0 = no optimization: PCA normals only). The paper gives no count.
   /// Measured on the 50K cube/block at 0.5% noise (default scaling): 10 iterations give a lower
   /// mean squared distance to the surface than 40 (3.83e-5 vs 4.16e-5 on the cube, 2.99e-5 vs
-  /// 3.15e-5 on the block) in half the time, and the same clean-edge accuracy.
-  int max_iterations = 10;
+  /// 3.15e-5 on the block) in half the time, and the same clean-edge accuracy; with xi 0.01 and
+  /// the feature filter, 30 (see xi).
+  int max_iterations = 30;
   /// L-BFGS stops when the objective decreased by less than this fraction over 3 iterations.
   double relative_tolerance = 1e-5;
   /// L-BFGS memory (number of correction pairs).
   int memory = 6;
-  /// Throws InvalidInputError on xi < 0, negative iteration counts, memory < 1 or tolerance < 0.
+  /// Throws InvalidInputError on xi < 0, negative iteration counts, memory < 1, tolerance < 0 or
+  /// filter_angle_deg outside [0, 90).
   void validate() const;
 };
 
@@ -88,7 +121,10 @@ struct DenoiseResult {
 /// `P`: #P by 3 positions; `nb`: neighbourhoods of P (kept fixed during the optimization).
 class DenoiseObjective {
  public:
-  DenoiseObjective(const Points& P, const Neighbourhoods& nb, double delta, const DenoiseParams& params);
+  /// `filter_normals` (#P by 3, unoriented) are the normals of the filter_angle_deg test; when
+  /// null and the filter is on, sharp_pca_normals(P, nb) are used.
+  DenoiseObjective(const Points& P, const Neighbourhoods& nb, double delta, const DenoiseParams& params,
+                   const Points* filter_normals = nullptr);
   /// f(x); when `grad` is non-null it receives df/dx (resized to 3 #P).
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd* grad);
   /// x for eps = 0 and the given unit normals (#P by 3).
@@ -104,6 +140,8 @@ class DenoiseObjective {
   DenoiseParams params_;
   Points n_, q_, gq_own_, gn_;
   std::vector<double> w_;  // 3 per neighbourhood entry
+  std::vector<unsigned char> keep_;  // per neighbourhood entry: enters M_i (filter_angle_deg)
+  std::vector<double> kept_;         // per point: number of entries kept
   std::vector<double> f_;
 };
 

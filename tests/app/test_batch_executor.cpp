@@ -76,6 +76,11 @@ TEST_F(Executor, BuiltinShapeSamplesWithTheSeedsOfRfepsSample) {
   EXPECT_GT(r["times"]["t1"].get<double>(), 0.0);
   const batch::Executor ex = make_case_executor();
   EXPECT_EQ(ex.version, kExecutorVersion);
+  // rfeps consolidation cases carry the version of its defaults; the other methods do not.
+  EXPECT_EQ(ex.version_of(cs[0]), std::string(kExecutorVersion) + "/" + kRfepsConsolidationVersion);
+  batch::Case other = cs[0];
+  other.method.consolidation = "ear";
+  EXPECT_EQ(ex.version_of(other), kExecutorVersion);
 }
 
 TEST_F(Executor, MeshFileWithAbcFeaturesOrDihedralFallback) {

@@ -162,6 +162,22 @@ TEST(Runner, WritesCompleteRecordsAndResumes) {
   calls = 0;
   run_batch(changed, out.str(), {}, counting_executor(calls, m, ran, "fake-2"));
   EXPECT_EQ(calls.load(), 24);
+
+  // A per-case version (case_version) reruns only the cases whose version changed, and records it.
+  Executor per_case = counting_executor(calls, m, ran, "fake-2");
+  per_case.case_version = [](const Case& c) {
+    return c.model.name == "wedge" ? std::string("fake-2/wedge-2") : std::string("fake-2");
+  };
+  calls = 0;
+  ran.clear();
+  const BatchResult r4 = run_batch(changed, out.str(), {}, per_case);
+  EXPECT_EQ(r4.ran, 12u);
+  EXPECT_EQ(r4.reused, 12u);
+  for (const std::string& id : ran) EXPECT_EQ(id.rfind("wedge/", 0), 0u) << id;
+  for (const Case& c : changed)
+    EXPECT_EQ(read_record(out.str(), c)["executor"], c.model.name == "wedge" ? "fake-2/wedge-2" : "fake-2");
+  calls = 0;
+  EXPECT_EQ(run_batch(changed, out.str(), {}, per_case).ran, 0u);
 }
 
 TEST(Runner, FailingCaseIsRecordedAndOthersContinue) {

@@ -3,6 +3,7 @@
 #include "batch/cases.h"
 #include "batch/experiment.h"
 #include "batch/manifest.h"
+#include "config/consolidation_json.h"
 #include "config/pipeline_config.h"
 #include "core/errors.h"
 
@@ -72,9 +73,17 @@ TEST(ShippedConfigs, ExperimentsParseAndExpand) {
 TEST(ShippedConfigs, PipelineConfigsParseToTheirStatedValues) {
   const config::PipelineConfig paper = config::read_pipeline_config(kConfigs + "paper_defaults.json");
   EXPECT_EQ(paper.consolidation.denoise.xi, pipeline::DenoiseParams().xi);
+  // paper_defaults.json lists the code's defaults of every consolidation key.
+  EXPECT_EQ(config::consolidation_to_json(paper.consolidation),
+            config::consolidation_to_json(pipeline::ConsolidationParams()));
   const config::PipelineConfig noisy = config::read_pipeline_config(kConfigs + "noisy_scans.json");
   EXPECT_EQ(noisy.consolidation.denoise.xi, 0.01);
   EXPECT_EQ(noisy.consolidation.denoise.max_iterations, 30);
+  EXPECT_EQ(noisy.consolidation.denoise.filter_angle_deg, 0.0);
+  const config::PipelineConfig step1 = config::read_pipeline_config(kConfigs + "paper_step1.json");
+  EXPECT_EQ(step1.consolidation.denoise.xi, 0.1);
+  EXPECT_EQ(step1.consolidation.denoise.max_iterations, 10);
+  EXPECT_EQ(step1.consolidation.denoise.filter_angle_deg, 0.0);
   EXPECT_EQ(noisy.consolidation.refine_points.max_iterations, pipeline::RefinePointsParams().max_iterations);
 }
 
@@ -130,6 +139,20 @@ TEST(ShippedConfigs, ComparisonBaselinesAreTheFirst12CasesOfTheFullComparison) {
     ASSERT_EQ(by_id.count(c.id), 1u) << c.id;
     EXPECT_EQ(by_id[c.id]->hash, c.hash) << c.id;
     EXPECT_EQ(by_id[c.id]->order, c.order) << c.id;
+  }
+  // select_methods keeps ids, hashes and order: "rfeps" selects the 5 rfeps combinations.
+  const std::vector<Case> mine = select_methods(all, {"rfeps", "none+gd"});
+  EXPECT_EQ(mine.size(), 2u * 4u * 6u);
+  for (const Case& c : mine) {
+    EXPECT_TRUE(c.method.consolidation == "rfeps" || c.method.id() == "none+gd") << c.id;
+    EXPECT_EQ(by_id[c.id]->hash, c.hash);
+    EXPECT_EQ(by_id[c.id]->order, c.order);
+  }
+  try {
+    select_methods(all, {"rfeps+rpd", "ours"});
+    ADD_FAILURE() << "expected an error for a method that selects nothing";
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'ours' selects no case"), std::string::npos) << e.what();
   }
 }
 

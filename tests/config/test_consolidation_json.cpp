@@ -20,7 +20,9 @@ std::string error_of(const json& j) {
 
 TEST(ConsolidationJson, DefaultsRoundTripAndOverrides) {
   const pipeline::ConsolidationParams d = consolidation_from_json(json::object());
-  EXPECT_EQ(d.denoise.xi, 0.1);
+  EXPECT_EQ(d.denoise.xi, 0.01);
+  EXPECT_EQ(d.denoise.filter_angle_deg, 30.0);
+  EXPECT_EQ(d.denoise.filter_source, pipeline::FilterSource::Denoised);
   EXPECT_EQ(d.edge_points.mu, 0.01);
   const json full = consolidation_to_json(d);
   EXPECT_EQ(consolidation_to_json(consolidation_from_json(full)), full);
@@ -54,6 +56,11 @@ TEST(ConsolidationJson, DefaultsRoundTripAndOverrides) {
   EXPECT_EQ(o.denoise.patch_orientation.min_crease_patch_points, 7);
   EXPECT_EQ(o.denoise.patch_orientation.smooth_angle_deg, pipeline::PatchOrientationParams().smooth_angle_deg);
   EXPECT_EQ(consolidation_to_json(o)["denoise"]["patch_orientation"]["patch_angle_deg"], 25.0);
+  const auto f = consolidation_from_json(json::parse(R"({"denoise": {"filter_angle_deg": 20, "filter_source": "input"}})"));
+  EXPECT_EQ(f.denoise.filter_angle_deg, 20.0);
+  EXPECT_EQ(f.denoise.filter_source, pipeline::FilterSource::Input);
+  EXPECT_EQ(consolidation_to_json(f)["denoise"]["filter_source"], "input");
+  EXPECT_NE(error_of(json::parse(R"({"denoise": {"filter_source": "gt"}})")).find("filter_source"), std::string::npos);
   EXPECT_EQ(consolidation_from_json(json::parse(R"({"denoise": {"orientation": "patches"}})")).denoise.orientation,
             pipeline::NormalOrientation::Patches);
 }

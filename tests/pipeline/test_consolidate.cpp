@@ -50,7 +50,7 @@ TEST(Consolidate, CleanCubeEdgePointsDefaultScaling) {
   const test::ConsolidationFigures f = test::run_consolidation("cube", 20000, 0.0);
   std::printf("default scaling, clean cube 20K: within 0.1 delta %.3f, covered %.3f, precision %.3f\n",
               f.within_01_delta, f.covered, f.precision);
-  EXPECT_GE(f.within_01_delta, 0.6);  // measured 0.664 (Paper form: 0.97)
+  EXPECT_GE(f.within_01_delta, 0.9);  // measured 0.936 (0.664 without the step-1 feature filter)
   EXPECT_GT(f.result.edge_points, 1000u);
   EXPECT_GE(f.covered, 0.8);
   EXPECT_GE(f.precision, 0.99);

@@ -14,12 +14,13 @@ namespace rfeps::pipeline {
 namespace {
 
 // Central finite differences against the analytic gradient at a random point.
-void check_gradient(DenoiseScaling scaling) {
+void check_gradient(DenoiseScaling scaling, double filter_angle_deg = 0) {
   const test::SampledShape s = test::sample(test::cube(), 600, 0.01, 3);
   NeighbourhoodParams np;
   const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, np);
   DenoiseParams dp;
   dp.scaling = scaling;
+  dp.filter_angle_deg = filter_angle_deg;
   DenoiseObjective obj(s.cloud.P, nbr.nb, nbr.delta, dp);
   Points N = pca_normals(s.cloud.P, nbr.nb);
   Eigen::VectorXd x = obj.initial_x(N);
@@ -43,6 +44,57 @@ void check_gradient(DenoiseScaling scaling) {
 
 TEST(Denoise, GradientMatchesFiniteDifferencesPaperScaling) { check_gradient(DenoiseScaling::Paper); }
 TEST(Denoise, GradientMatchesFiniteDifferencesNormalizedScaling) { check_gradient(DenoiseScaling::Normalized); }
+TEST(Denoise, GradientMatchesFiniteDifferencesWithTheFeatureFilter) {
+  check_gradient(DenoiseScaling::Normalized, 30);
+  check_gradient(DenoiseScaling::Paper, 30);
+}
+
+// The feature-preserving neighbourhoods (filter_angle_deg): a clean cube is a minimizer, so
+// step 1 leaves the points near its edges on their faces; eq:denoise_init as written moves them.
+TEST(Denoise, FeatureFilterKeepsCleanEdgesSharp) {
+  const test::SampledShape s = test::sample(test::cube(), 12000, 0.0, 6);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  auto near_edge_offset = [&](DenoiseParams dp) {  // mean distance / delta to the cube, within delta of an edge
+    const DenoiseResult r = denoise(s.cloud.P, nbr.nb, nbr.delta, dp);
+    double sum = 0;
+    std::size_t cnt = 0;
+    for (Eigen::Index i = 0; i < r.P.rows(); ++i) {
+      if (test::distance_to_edges(s.shape, s.cloud.P.row(i).transpose()) > nbr.delta) continue;
+      sum += test::distance_to_mesh(s.shape, r.P.row(i).transpose()) / nbr.delta;
+      ++cnt;
+    }
+    EXPECT_GT(cnt, 200u);
+    return sum / static_cast<double>(cnt);
+  };
+  DenoiseParams paper;  // eq:denoise_init as written, with the paper's xi (configs/paper_step1.json)
+  paper.filter_angle_deg = 0;
+  paper.xi = 0.1;
+  paper.max_iterations = 10;
+  DenoiseParams input = paper;  // the filter on the input's sharp normals
+  input.filter_angle_deg = 30;
+  input.filter_source = FilterSource::Input;
+  const double p = near_edge_offset(paper), i = near_edge_offset(input), d = near_edge_offset(DenoiseParams());
+  // Measured (12K points, seed 6): 0.152 without the filter, 0.012 with it on the input's
+  // normals, 0.034 with the defaults (filter on the first run's normals, xi 0.01, 30 iterations).
+  EXPECT_GT(p, 0.05);
+  EXPECT_LT(i, 0.02);
+  EXPECT_LT(d, 0.3 * p);
+}
+
+// It still denoises: on a noisy cube the points come closer to the surface, about as much as
+// without the filter.
+TEST(Denoise, FeatureFilterStillDenoises) {
+  const test::SampledShape s = test::sample(test::cube(), 10000, 0.005, 8);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  DenoiseParams dp;
+  const double off = test::mean_squared_distance(s.shape, denoise(s.cloud.P, nbr.nb, nbr.delta, dp).P);
+  dp.filter_angle_deg = 30;
+  const DenoiseResult r = denoise(s.cloud.P, nbr.nb, nbr.delta, dp);
+  const double on = test::mean_squared_distance(s.shape, r.P);
+  EXPECT_LT(on, 0.8 * test::mean_squared_distance(s.shape, s.cloud.P));
+  EXPECT_LT(on, 1.2 * off);
+  EXPECT_LT(r.objective_final, 0.9 * r.objective_initial);
+}
 
 TEST(Denoise, PcaNormalsOfAPlaneAreExact) {
   Points P(400, 3);
@@ -109,6 +161,7 @@ TEST(Denoise, InputNormalOrientationNeedsInputNormals) {
   dp.orientation = NormalOrientation::InputNormals;
   dp.max_iterations = 0;
   dp.sharp_normals = false;
+  dp.filter_angle_deg = 0;  // the PCA normals themselves, oriented like the input's
   EXPECT_THROW(denoise(s.cloud.P, nbr.nb, nbr.delta, dp), InvalidInputError);
   const DenoiseResult r = denoise(s.cloud.P, nbr.nb, nbr.delta, dp, s.cloud.N);
   for (Eigen::Index i = 0; i < r.N.rows(); ++i) EXPECT_GE(r.N.row(i).dot(s.cloud.N.row(i)), 0.0);
@@ -124,6 +177,11 @@ TEST(Denoise, InvalidParametersThrow) {
   p = DenoiseParams();
   p.memory = 0;
   EXPECT_THROW(p.validate(), InvalidInputError);
+  for (double a : {-1.0, 90.0, std::nan("")}) {
+    p = DenoiseParams();
+    p.filter_angle_deg = a;
+    EXPECT_THROW(p.validate(), InvalidInputError) << a;
+  }
   NeighbourhoodParams np;
   np.radius = 0;
   EXPECT_THROW(np.validate(), InvalidInputError);
