@@ -10,11 +10,11 @@ namespace {
 
 // The figures (clean cube and block, 50K, default config): >= 99% of the generated edge
 // points within 0.1 delta of a GT edge, and no gap > 3 delta. Neither is met; measured (seed 7):
-// within 0.1 delta cube 0.617, block 0.667 (median 0.08 delta); edge length covered without a
-// gap > 3 delta cube 0.866, block 0.858: step 1's default (Normalized)
-// scaling rounds clean edges (points within 0.5 delta of an edge move 0.2 delta off their face,
-// 0.1 delta after step 4) and tilts the neighbour normals (1-3 degrees within r); with the Paper
-// scaling 0.962 / 0.895 (consolidation_figures). Floors: measured minus sampling margin.
+// within 0.1 delta cube 0.938, block 0.941; edge length covered without a gap > 3 delta cube
+// 0.883, block 0.863. Before step 1's feature filter (denoise.filter_angle_deg = 0, the paper's
+// eq:denoise_init) they were 0.617 / 0.667 and 0.866 / 0.858: the minimizer bends the faces of a
+// clean edge towards each other. What is left is mostly near corners (three faces) and gaps where
+// step 2 finds no zone. Floors: measured minus sampling margin.
 void print(const char* what, const test::ConsolidationFigures& f) {
   std::printf("%s: within 0.1 delta %.3f, covered %.3f, precision %.3f, recall %.3f\n", what, f.within_01_delta,
               f.covered, f.precision, f.recall);
@@ -23,8 +23,8 @@ void print(const char* what, const test::ConsolidationFigures& f) {
 TEST(ConsolidateLong, CleanCube50K) {
   const test::ConsolidationFigures f = test::run_consolidation("cube", 50000, 0.0);
   print("cube", f);
-  EXPECT_GE(f.within_01_delta, 0.58);
-  EXPECT_GE(f.covered, 0.83);  // measured 0.866
+  EXPECT_GE(f.within_01_delta, 0.9);
+  EXPECT_GE(f.covered, 0.85);  // measured 0.883
   EXPECT_GE(f.precision, 0.99);
   EXPECT_GE(f.recall, 0.5);
 }
@@ -32,8 +32,8 @@ TEST(ConsolidateLong, CleanCube50K) {
 TEST(ConsolidateLong, CleanBlock50K) {
   const test::ConsolidationFigures f = test::run_consolidation("block", 50000, 0.0);
   print("block", f);
-  EXPECT_GE(f.within_01_delta, 0.62);
-  EXPECT_GE(f.covered, 0.82);  // measured 0.858
+  EXPECT_GE(f.within_01_delta, 0.9);
+  EXPECT_GE(f.covered, 0.83);  // measured 0.863
   EXPECT_GE(f.precision, 0.99);
 }
 
@@ -46,11 +46,12 @@ TEST(ConsolidateLong, TruncatedEdgeSolveCoversMore50K) {
   const test::ConsolidationFigures t = test::run_consolidation("cube", 50000, 0.0, p);
   print("cube exact", e);
   print("cube truncated", t);
-  EXPECT_GT(t.covered, e.covered + 0.02);  // measured 0.913 vs 0.866
+  EXPECT_GT(t.covered, e.covered + 0.02);  // measured 0.915 vs 0.883
 }
 
 // At 0.5% noise and 50K samples sigma is ~0.65 delta; the sign agreement of the step-1 normals
-// away from edges is 0.9865 (cube) and 0.9797 (block): the 99.5% is met at 20K (0.997)
+// away from edges was 0.9865 (cube) and 0.9797 (block) before step 1's feature filter (with it,
+// consolidation_figures gives 0.9903 and 0.9827 for all points): the 99.5% is met at 20K (0.997)
 // but not here. Floor: 0.975.
 TEST(ConsolidateLong, NoisyCubeAndBlock50K) {
   for (const char* shape : {"cube", "block"}) {
