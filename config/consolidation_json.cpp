@@ -169,6 +169,7 @@ pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::
     s.boolean("sharp_normals", p.denoise.sharp_normals);
     s.number("filter_angle_deg", p.denoise.filter_angle_deg);
     s.enumeration("filter_source", p.denoise.filter_source, kFilterSource);
+    s.integer("filter_first_iterations", p.denoise.filter_first_iterations);
     s.integer("max_iterations", p.denoise.max_iterations);
     s.number("relative_tolerance", p.denoise.relative_tolerance);
     s.integer("memory", p.denoise.memory);
@@ -248,6 +249,7 @@ json consolidation_to_json(const pipeline::ConsolidationParams& p) {
                   {"sharp_normals", p.denoise.sharp_normals},
                   {"filter_angle_deg", p.denoise.filter_angle_deg},
                   {"filter_source", name_of(p.denoise.filter_source, kFilterSource)},
+                  {"filter_first_iterations", p.denoise.filter_first_iterations},
                   {"max_iterations", p.denoise.max_iterations},
                   {"relative_tolerance", p.denoise.relative_tolerance},
                   {"memory", p.denoise.memory}};

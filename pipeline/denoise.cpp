@@ -15,6 +15,7 @@ namespace rfeps::pipeline {
 void DenoiseParams::validate() const {
   if (!(xi >= 0) || !std::isfinite(xi)) throw InvalidInputError("denoise.xi must be finite and >= 0");
   if (max_iterations < 0) throw InvalidInputError("denoise.max_iterations must be >= 0");
+  if (filter_first_iterations < 0) throw InvalidInputError("denoise.filter_first_iterations must be >= 0");
   if (!(relative_tolerance >= 0)) throw InvalidInputError("denoise.relative_tolerance must be >= 0");
   if (memory < 1) throw InvalidInputError("denoise.memory must be >= 1");
   if (!(filter_angle_deg >= 0 && filter_angle_deg < 90))
@@ -40,6 +41,7 @@ DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, do
   q_.resize(n, 3);
   gq_own_.resize(n, 3);
   gn_.resize(n, 3);
+  trig_.resize(n, 4);
   w_.resize(3 * nb.index.size());
   f_.resize(static_cast<std::size_t>(n));
   keep_.assign(nb.index.size(), 1);
@@ -103,44 +105,54 @@ double DenoiseObjective::operator()(const Eigen::VectorXd& x, Eigen::VectorXd* g
   for (Eigen::Index i = 0; i < n; ++i) {
     const double u = x(3 * i + 1), v = x(3 * i + 2);
     const double su = std::sin(u), cu = std::cos(u), sv = std::sin(v), cv = std::cos(v);
+    trig_(i, 0) = su;
+    trig_(i, 1) = cu;
+    trig_(i, 2) = sv;
+    trig_(i, 3) = cv;
     n_(i, 0) = su * cv;
     n_(i, 1) = su * sv;
     n_(i, 2) = cu;
     const double e = delta_ * x(3 * i);
     for (int c = 0; c < 3; ++c) q_(i, c) = P_(i, c) + e * n_(i, c);
   }
-#pragma omp parallel for schedule(dynamic, 512)
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const auto s = static_cast<std::size_t>(i);
-    const std::size_t b0 = nb_.offset[s], b1 = nb_.offset[s + 1];
-    const Eigen::Vector3d qi = q_.row(i).transpose(), ni = n_.row(i).transpose();
-    Eigen::Vector3d g = Eigen::Vector3d::Zero();
-    for (std::size_t e = b0; e < b1; ++e) {
-      if (!keep_[e]) continue;
-      const Eigen::Vector3d d = qi - q_.row(nb_.index[e]).transpose();
-      g += d.dot(ni) * d;
-    }
-    const double k = std::max(1.0, kept_[s]);
-    const double c = paper ? 1.0 : 1.0 / (k * k * d2 * d2);
-    f_[s] = c * g.squaredNorm();
-    if (!grad) continue;
-    Eigen::Vector3d own = Eigen::Vector3d::Zero(), mg = Eigen::Vector3d::Zero();
-    for (std::size_t e = b0; e < b1; ++e) {
-      if (!keep_[e]) {
-        w_[3 * e] = w_[3 * e + 1] = w_[3 * e + 2] = 0;
-        continue;
+#pragma omp parallel
+  {
+    std::vector<Eigen::Vector3d> dbuf;  // d_ij of the kept entries of point i (one gather of q_j)
+#pragma omp for schedule(dynamic, 512)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto s = static_cast<std::size_t>(i);
+      const std::size_t b0 = nb_.offset[s], b1 = nb_.offset[s + 1];
+      const Eigen::Vector3d qi = q_.row(i).transpose(), ni = n_.row(i).transpose();
+      dbuf.resize(b1 - b0);
+      Eigen::Vector3d g = Eigen::Vector3d::Zero();
+      for (std::size_t e = b0; e < b1; ++e) {
+        if (!keep_[e]) continue;
+        const Eigen::Vector3d d = qi - q_.row(nb_.index[e]).transpose();
+        dbuf[e - b0] = d;
+        g += d.dot(ni) * d;
       }
-      const Eigen::Vector3d d = qi - q_.row(nb_.index[e]).transpose();
-      const double a = d.dot(ni), b = d.dot(g);
-      const Eigen::Vector3d w = 2.0 * c * (b * ni + a * g);
-      w_[3 * e] = w.x();
-      w_[3 * e + 1] = w.y();
-      w_[3 * e + 2] = w.z();
-      own += w;
-      mg += b * d;
+      const double k = std::max(1.0, kept_[s]);
+      const double c = paper ? 1.0 : 1.0 / (k * k * d2 * d2);
+      f_[s] = c * g.squaredNorm();
+      if (!grad) continue;
+      Eigen::Vector3d own = Eigen::Vector3d::Zero(), mg = Eigen::Vector3d::Zero();
+      for (std::size_t e = b0; e < b1; ++e) {
+        if (!keep_[e]) {
+          w_[3 * e] = w_[3 * e + 1] = w_[3 * e + 2] = 0;
+          continue;
+        }
+        const Eigen::Vector3d& d = dbuf[e - b0];
+        const double a = d.dot(ni), b = d.dot(g);
+        const Eigen::Vector3d w = 2.0 * c * (b * ni + a * g);
+        w_[3 * e] = w.x();
+        w_[3 * e + 1] = w.y();
+        w_[3 * e + 2] = w.z();
+        own += w;
+        mg += b * d;
+      }
+      gq_own_.row(i) = own.transpose();
+      gn_.row(i) = (2.0 * c * mg).transpose();
     }
-    gq_own_.row(i) = own.transpose();
-    gn_.row(i) = (2.0 * c * mg).transpose();
   }
   double f = 0;
   for (double v : f_) f += v;
@@ -160,8 +172,7 @@ double DenoiseObjective::operator()(const Eigen::VectorXd& x, Eigen::VectorXd* g
     const Eigen::Vector3d nj = n_.row(j).transpose();
     const double eps = delta_ * x(3 * j);
     const Eigen::Vector3d gn = gn_.row(j).transpose() + eps * gq;
-    const double u = x(3 * j + 1), v = x(3 * j + 2);
-    const double su = std::sin(u), cu = std::cos(u), sv = std::sin(v), cv = std::cos(v);
+    const double su = trig_(j, 0), cu = trig_(j, 1), sv = trig_(j, 2), cv = trig_(j, 3);
     const Eigen::Vector3d dndu(cu * cv, cu * sv, -su), dndv(-su * sv, su * cv, 0.0);
     (*grad)(3 * j) = delta_ * gq.dot(nj) + 2.0 * reg_scale * x(3 * j);
     (*grad)(3 * j + 1) = gn.dot(dndu);
@@ -206,9 +217,19 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
       DenoiseParams first = params;
       first.filter_angle_deg = 0;
       first.sharp_normals = true;
+      if (params.filter_first_iterations > 0) first.max_iterations = params.filter_first_iterations;
+      // The first run needs no orientation (only |n . n'| is used below): it starts from the
+      // (oriented or not) PCA normals N and gives the sharp normals of its denoised points.
+      DenoiseObjective o1(P, nb, delta, first);
+      Eigen::VectorXd x1 = o1.initial_x(N);
+      Eigen::VectorXd g1;
+      const double f1 = o1(x1, &g1);
+      detail::lbfgs_minimize(o1, x1, f1, first.memory, first.relative_tolerance, first.max_iterations, "denoise");
+      Points P1, N1;
+      o1.decode(x1, P1, N1);
+      const Points D = sharp_pca_normals(P1, nb);
       // Each point keeps its input sharp normal where the first run agrees with it within the
       // filter angle (exact on clean faces), and takes the first run's normal elsewhere (noise).
-      const Points D = denoise(P, nb, delta, first, input_normals).N;
       const double c = std::cos(params.filter_angle_deg * M_PI / 180.0);
       for (Eigen::Index i = 0; i < P.rows(); ++i)
         if (std::abs(sharp.row(i).dot(D.row(i))) < c) sharp.row(i) = D.row(i);

@@ -91,6 +91,11 @@ struct DenoiseParams {
   /// normals of a noisy input alone exclude too many neighbours at 1% noise (Input, xi 0.1:
   /// CD x1e4 0.588 vs 0.489 without the filter).
   FilterSource filter_source = FilterSource::Denoised;
+  /// L-BFGS iteration cap of the first, unfiltered run of FilterSource::Denoised (it only supplies
+  /// the filter's normals). 0 = max_iterations. Measured (7 models, as for xi): 10 instead of 30
+  /// saves a third of step 1 but costs EF1 at 0.5% noise (0.373 vs 0.393) and F1 at 1% (0.429 vs
+  /// 0.461); clean and 0.25% are unchanged.
+  int filter_first_iterations = 0;
   /// L-BFGS iteration cap (0 = no optimization: PCA normals only). The paper gives no count.
   /// Measured on the 50K cube/block at 0.5% noise (default scaling): 10 iterations give a lower
   /// mean squared distance to the surface than 40 (3.83e-5 vs 4.16e-5 on the cube, 2.99e-5 vs
@@ -139,6 +144,7 @@ class DenoiseObjective {
   double delta_;
   DenoiseParams params_;
   Points n_, q_, gq_own_, gn_;
+  Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor> trig_;  // sin u, cos u, sin v, cos v
   std::vector<double> w_;  // 3 per neighbourhood entry
   std::vector<unsigned char> keep_;  // per neighbourhood entry: enters M_i (filter_angle_deg)
   std::vector<double> kept_;         // per point: number of entries kept
