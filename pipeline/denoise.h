@@ -8,7 +8,10 @@
 ///
 /// started from eps = 0 and consistently oriented PCA normals, solved by L-BFGS (LBFGSpp) over
 /// (eps_i / delta, u_i, v_i) with the analytic gradient. The objective is scaled by a positive
-/// constant for the solver only (its minimizer is unchanged).
+/// constant for the solver only (its minimizer is unchanged). By default (our deviation,
+/// DenoiseParams::filter_angle_deg) the sums over Neigh(p_i) keep only the neighbours whose
+/// normals agree with p_i's, and the start normals are feature-preserving ones; filter_angle_deg
+/// = 0, xi = 0.1 and max_iterations = 10 give the equation above (configs/paper_step1.json).
 
 #include "core/knn.h"
 #include "core/types.h"
@@ -78,11 +81,12 @@ struct DenoiseParams {
   /// step 5 intersects. See sharp_pca_normals().
   bool sharp_normals = true;
   /// Feature-preserving neighbourhoods for eq:denoise_init (our deviation; 0 = the paper, where
-  /// every r-ball neighbour enters M_i). When > 0, p_j enters M_i only if the sharp PCA normals
-  /// (sharp_pca_normals) of the input points p_i and p_j, unoriented, are within this angle
-  /// (degrees), the Normalized scaling divides by the number of neighbours kept, and the
-  /// optimization starts from those sharp normals (oriented like the PCA ones) instead of the PCA
-  /// normals, so that a clean piecewise-planar input is a minimizer (eps = 0). Without it
+  /// every r-ball neighbour enters M_i). When > 0, p_j enters M_i only if the filter normals of
+  /// p_i and p_j (unoriented; see filter_source, built on sharp_pca_normals of the input) are
+  /// within this angle (degrees), the Normalized scaling divides by the number of neighbours
+  /// kept, and the optimization starts from the filter normals (oriented like the PCA ones)
+  /// instead of the PCA normals, so that a clean piecewise-planar input is a minimizer (eps = 0).
+  /// Without it
   /// the minimizer bends the two faces of a clean sharp edge towards each other (points within
   /// 0.5 delta of a clean cube edge move 0.20 delta off their face plane).
   /// Default 30 (= the pi/6 of eq:refinement's Neigh'); measured: see xi.
