@@ -281,11 +281,7 @@ int main(int argc, char** argv) {
         for (const auto& e : S.edges) {
           const Eigen::Vector3d dv = e.b - e.a;
           const double len = dv.norm();
-          std::vector<double> tt = {0.0, len};
-          for (Eigen::Index i = 0; i < E.rows(); ++i)
-            if (test::point_segment_distance(E.row(i).transpose(), e) <= tube)
-              tt.push_back(std::clamp((E.row(i).transpose() - e.a).dot(dv) / len, 0.0, len));
-          std::sort(tt.begin(), tt.end());
+          const std::vector<double> tt = test::edge_parameters(e, E, tube);
           for (std::size_t k = 1; k < tt.size(); ++k) {
             const double g = tt[k] - tt[k - 1];
             if (g <= 3 * delta) continue;

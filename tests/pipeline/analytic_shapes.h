@@ -149,20 +149,25 @@ inline double mean_squared_distance(const AnalyticShape& s, const Points& P, Eig
   return count > 0 ? sum / static_cast<double>(count) : 0.0;
 }
 
+// Sorted parameters (arc length from e.a, clamped to [0, |e|]) of the points of E within `tube`
+// of edge e, with both ends (0 and |e|) included.
+inline std::vector<double> edge_parameters(const Segment& e, const Points& E, double tube) {
+  const Eigen::Vector3d d = e.b - e.a;
+  const double len = d.norm();
+  std::vector<double> t = {0.0, len};
+  for (Eigen::Index i = 0; i < E.rows(); ++i)
+    if (point_segment_distance(E.row(i).transpose(), e) <= tube)
+      t.push_back(std::clamp((E.row(i).transpose() - e.a).dot(d) / len, 0.0, len));
+  std::sort(t.begin(), t.end());
+  return t;
+}
+
 // Largest gap (including both ends) along each edge between the parameters of the points within
 // `tube` of it; the maximum over all edges.
 inline double largest_edge_gap(const AnalyticShape& s, const Points& E, double tube) {
   double worst = 0;
   for (const Segment& e : s.edges) {
-    const Eigen::Vector3d d = e.b - e.a;
-    const double len = d.norm();
-    std::vector<double> t = {0.0, len};
-    for (Eigen::Index i = 0; i < E.rows(); ++i)
-      if (point_segment_distance(E.row(i).transpose(), e) <= tube) {
-        const double u = (E.row(i).transpose() - e.a).dot(d) / len;
-        t.push_back(std::clamp(u, 0.0, len));
-      }
-    std::sort(t.begin(), t.end());
+    const std::vector<double> t = edge_parameters(e, E, tube);
     for (std::size_t k = 1; k < t.size(); ++k) worst = std::max(worst, t[k] - t[k - 1]);
   }
   return worst;
@@ -192,14 +197,8 @@ namespace rfeps::test {
 inline double covered_fraction(const AnalyticShape& s, const Points& E, double tube, double max_gap) {
   double total = 0, uncovered = 0;
   for (const Segment& e : s.edges) {
-    const Eigen::Vector3d d = e.b - e.a;
-    const double len = d.norm();
-    total += len;
-    std::vector<double> t = {0.0, len};
-    for (Eigen::Index i = 0; i < E.rows(); ++i)
-      if (point_segment_distance(E.row(i).transpose(), e) <= tube)
-        t.push_back(std::clamp((E.row(i).transpose() - e.a).dot(d) / len, 0.0, len));
-    std::sort(t.begin(), t.end());
+    total += (e.b - e.a).norm();
+    const std::vector<double> t = edge_parameters(e, E, tube);
     for (std::size_t k = 1; k < t.size(); ++k)
       if (t[k] - t[k - 1] > max_gap) uncovered += t[k] - t[k - 1];
   }
