@@ -12,6 +12,11 @@
 
 namespace rfeps::pipeline {
 
+namespace {
+// |n_i . n_j| >= this keeps p_j in M_i (filter_angle_deg).
+double filter_cosine(const DenoiseParams& p) { return std::cos(p.filter_angle_deg * M_PI / 180.0); }
+}  // namespace
+
 void DenoiseParams::validate() const {
   if (!(xi >= 0) || !std::isfinite(xi)) throw InvalidInputError("denoise.xi must be finite and >= 0");
   if (max_iterations < 0) throw InvalidInputError("denoise.max_iterations must be >= 0");
@@ -51,7 +56,7 @@ DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, do
     if (!filter_normals) own = sharp_pca_normals(P, nb);
     const Points& S = filter_normals ? *filter_normals : own;
     if (S.rows() != n) throw InvalidInputError("denoise: one filter normal per point is needed");
-    const double c = std::cos(params.filter_angle_deg * M_PI / 180.0);
+    const double c = filter_cosine(params);
 #pragma omp parallel for schedule(static)
     for (Eigen::Index i = 0; i < n; ++i) {
       const auto s = static_cast<std::size_t>(i);
@@ -183,9 +188,13 @@ double DenoiseObjective::operator()(const Eigen::VectorXd& x, Eigen::VectorXd* g
 
 namespace {
 
-// Wraps the objective for LBFGSpp: scales it by 1/f0 (same minimizer, O(1) values for the
-// solver's tolerances) and remembers the best point evaluated, so a line-search failure still
-// returns the best iterate.
+// Minimizes `obj` from x with the L-BFGS driver shared with step 4 (lbfgs_minimize.h); f0
+// receives the objective at the start.
+detail::LbfgsOutcome minimize(DenoiseObjective& obj, Eigen::VectorXd& x, const DenoiseParams& p, double& f0) {
+  Eigen::VectorXd g;
+  f0 = obj(x, &g);
+  return detail::lbfgs_minimize(obj, x, f0, p.memory, p.relative_tolerance, p.max_iterations, "denoise");
+}
 
 }  // namespace
 
@@ -209,42 +218,36 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
   // less noisy denoised points.)
 
   // filter_angle_deg (our deviation): start from the sharp normals, oriented like the PCA ones,
-  // which also decide which neighbours enter M_i.
-  Points sharp, filter;
+  // which also decide which neighbours enter M_i (the test uses |n_i . n_j|, so their
+  // orientation does not matter).
   if (params.filter_angle_deg > 0) {
-    sharp = sharp_pca_normals(P, nb);
+    Points sharp = sharp_pca_normals(P, nb);
     if (params.filter_source == FilterSource::Denoised) {
       DenoiseParams first = params;
       first.filter_angle_deg = 0;
-      first.sharp_normals = true;
       if (params.filter_first_iterations > 0) first.max_iterations = params.filter_first_iterations;
       // The first run needs no orientation (only |n . n'| is used below): it starts from the
       // (oriented or not) PCA normals N and gives the sharp normals of its denoised points.
       DenoiseObjective o1(P, nb, delta, first);
       Eigen::VectorXd x1 = o1.initial_x(N);
-      Eigen::VectorXd g1;
-      const double f1 = o1(x1, &g1);
-      detail::lbfgs_minimize(o1, x1, f1, first.memory, first.relative_tolerance, first.max_iterations, "denoise");
+      double f1 = 0;
+      minimize(o1, x1, first, f1);
       Points P1, N1;
       o1.decode(x1, P1, N1);
       const Points D = sharp_pca_normals(P1, nb);
       // Each point keeps its input sharp normal where the first run agrees with it within the
       // filter angle (exact on clean faces), and takes the first run's normal elsewhere (noise).
-      const double c = std::cos(params.filter_angle_deg * M_PI / 180.0);
+      const double c = filter_cosine(params);
       for (Eigen::Index i = 0; i < P.rows(); ++i)
         if (std::abs(sharp.row(i).dot(D.row(i))) < c) sharp.row(i) = D.row(i);
     }
-    filter = sharp;
     if (!patches) orient_normals_like(N, sharp);  // (Patches orients after the optimization)
-    N = sharp;
+    N = std::move(sharp);
   }
-  DenoiseObjective obj(P, nb, delta, params, params.filter_angle_deg > 0 ? &filter : nullptr);
+  // (The objective reads the filter normals in its constructor only.)
+  DenoiseObjective obj(P, nb, delta, params, params.filter_angle_deg > 0 ? &N : nullptr);
   Eigen::VectorXd x = obj.initial_x(N);
-  Eigen::VectorXd g;
-  const double f0 = obj(x, &g);
-  res.objective_initial = f0;
-  const detail::LbfgsOutcome lo = detail::lbfgs_minimize(obj, x, f0, params.memory, params.relative_tolerance,
-                                                         params.max_iterations, "denoise");
+  const detail::LbfgsOutcome lo = minimize(obj, x, params, res.objective_initial);
   res.iterations = lo.iterations;
   res.objective_final = lo.objective_final;
   obj.decode(x, res.P, res.N);

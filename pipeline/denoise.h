@@ -131,7 +131,7 @@ struct DenoiseResult {
 class DenoiseObjective {
  public:
   /// `filter_normals` (#P by 3, unoriented) are the normals of the filter_angle_deg test; when
-  /// null and the filter is on, sharp_pca_normals(P, nb) are used.
+  /// null and the filter is on, sharp_pca_normals(P, nb) are used. Read in the constructor only.
   DenoiseObjective(const Points& P, const Neighbourhoods& nb, double delta, const DenoiseParams& params,
                    const Points* filter_normals = nullptr);
   /// f(x); when `grad` is non-null it receives df/dx (resized to 3 #P).
