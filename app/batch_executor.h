@@ -29,7 +29,8 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// the cases that use it, so that changing those defaults recomputes exactly those cases.
 /// 2: step 1 with feature-preserving neighbourhoods (denoise.filter_angle_deg 30, filter_source
 /// denoised) and xi 0.01 with 30 L-BFGS iterations.
-inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-2";
+/// 3: step 1 orients with Patches (min_support 3, agglomerative patch signs) instead of MST.
+inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-3";
 /// The executor version recorded for case `c`: kExecutorVersion, plus "/" and
 /// kRfepsConsolidationVersion when `c` consolidates with rfeps.
 std::string case_executor_version(const batch::Case& c);

@@ -96,6 +96,9 @@ const std::vector<std::pair<std::string, pipeline::NormalOrientation>> kOrientat
     {"mst", pipeline::NormalOrientation::Mst},
     {"patches", pipeline::NormalOrientation::Patches},
     {"input_normals", pipeline::NormalOrientation::InputNormals}};
+const std::vector<std::pair<std::string, pipeline::PatchPropagation>> kPropagation = {
+    {"spanning_tree", pipeline::PatchPropagation::SpanningTree},
+    {"agglomerative", pipeline::PatchPropagation::Agglomerative}};
 const std::vector<std::pair<std::string, pipeline::EdgeZoneMethod>> kZoneMethod = {
     {"transport", pipeline::EdgeZoneMethod::Transport}, {"kmeans", pipeline::EdgeZoneMethod::KMeans}};
 const std::vector<std::pair<std::string, pipeline::EdgeZoneCost>> kZoneCost = {
@@ -165,6 +168,8 @@ pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::
       o.number("crease_angle_deg", p.denoise.patch_orientation.crease_angle_deg);
       o.number("crease_noise_factor", p.denoise.patch_orientation.crease_noise_factor);
       o.integer("min_crease_patch_points", p.denoise.patch_orientation.min_crease_patch_points);
+      o.enumeration("propagation", p.denoise.patch_orientation.propagation, kPropagation);
+      o.integer("min_support", p.denoise.patch_orientation.min_support);
     });
     s.boolean("sharp_normals", p.denoise.sharp_normals);
     s.number("filter_angle_deg", p.denoise.filter_angle_deg);
@@ -245,7 +250,9 @@ json consolidation_to_json(const pipeline::ConsolidationParams& p) {
                     {"patch_angle_deg", p.denoise.patch_orientation.patch_angle_deg},
                     {"crease_angle_deg", p.denoise.patch_orientation.crease_angle_deg},
                     {"crease_noise_factor", p.denoise.patch_orientation.crease_noise_factor},
-                    {"min_crease_patch_points", p.denoise.patch_orientation.min_crease_patch_points}}},
+                    {"min_crease_patch_points", p.denoise.patch_orientation.min_crease_patch_points},
+                    {"propagation", name_of(p.denoise.patch_orientation.propagation, kPropagation)},
+                    {"min_support", p.denoise.patch_orientation.min_support}}},
                   {"sharp_normals", p.denoise.sharp_normals},
                   {"filter_angle_deg", p.denoise.filter_angle_deg},
                   {"filter_source", name_of(p.denoise.filter_source, kFilterSource)},

@@ -62,16 +62,23 @@ struct DenoiseParams {
   /// 0.606), although the generated edge points of a clean cube lie less often within 0.1 delta
   /// of the true edge (the Paper form's residual is closer to pure PCA there).
   DenoiseScaling scaling = DenoiseScaling::Normalized;
-  /// Orientation of the normals (the paper uses PCL's consistent orientation, i.e. Mst: the
-  /// initial PCA normals are oriented, the later ones follow them). Patches (our addition) orients
-  /// the sharp normals of the denoised points instead (orient_normals_patches), after the
-  /// optimization (eq:denoise_init is even in each n_i). Measured with consolidation_figures
-  /// (50K, seed 7; fraction of clear flips no GT face within 2 delta supports, mst -> patches):
-  /// clean wedge30 0.31 -> 0.0000, wedge90 0.33 -> 0.0000, wedge120 0.45 -> 0.0000; 0.5% noise
-  /// cube 0.0036 -> 0.0001, block 0.0045 -> 0.0002, wedge120 0.42 -> 0.006; but at 1% noise
-  /// lbracket 0.18 -> 0.39 and wedge90 0.31 -> 0.39, and wedge150 fails with both (~0.42), so
-  /// Mst stays the default.
-  NormalOrientation orientation = NormalOrientation::Mst;
+  /// Orientation of the normals. The paper uses PCL's consistent orientation, i.e. Mst (the
+  /// initial PCA normals are oriented, the later ones follow them). Patches (our deviation, the
+  /// default since rfeps-consolidation-3; Mst restores the paper, configs/paper_step1.json sets
+  /// it) orients the sharp normals of the denoised points instead (orient_normals_patches), after
+  /// the optimization (eq:denoise_init is even in each n_i). Measured with consolidation_figures
+  /// (50K, seed 7), clear flips that no GT face within 2 delta supports, mst -> patches: 0.5%
+  /// noise cube 0.0045 -> 0.0000, block 0.0056 -> 0.0004, lbracket 0.0087 -> 0.0001, cylinder
+  /// 0.0054 -> 0.0000, sphere 0.0081 -> 0.0000; 1% cube 0.025 -> 0.0006, block 0.036 -> 0.015,
+  /// lbracket 0.18 -> 0.0017; wedges 30/90/120 clean 0.31-0.45 -> <= 0.0006. Both fail on
+  /// wedge120 at 1% and wedge150 at 0.5% and 1% (~0.3-0.4). End to end (13 models of
+  /// builtin_and_cgal4 without the sphere, 50K, seed 1, RFEPS + RPD, means; results/
+  /// paper_defaults_builtin_cgal4 before and after): F1 clean 0.782 -> 0.844, 0.25% 0.721 ->
+  /// 0.793, 0.5% 0.624 -> 0.672, 1% 0.375 -> 0.431; EF1 0.596 -> 0.680, 0.483 -> 0.569, 0.202 ->
+  /// 0.214, 0.050 -> 0.058; NC at 1% 0.746 -> 0.784. Sparse samples of small holes are its weak
+  /// point: at 5K points and 0.5% noise the L-bracket's mounting holes close (genus 0 or 1 of 2
+  /// on two of three seeds; MST keeps them; from 8K points on, both keep them).
+  NormalOrientation orientation = NormalOrientation::Patches;
   /// Parameters of the Patches orientation (our addition; unused by the other methods).
   PatchOrientationParams patch_orientation;
   /// After the optimization, replace the normals by sharp (best-neighbourhood) PCA normals of the

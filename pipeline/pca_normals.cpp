@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <queue>
 #include <utility>
 #include <vector>
@@ -201,10 +202,129 @@ void PatchOrientationParams::validate() const {
   if (!(crease_noise_factor >= 0) || !std::isfinite(crease_noise_factor))
     throw InvalidInputError("orientation: crease_noise_factor must be finite and >= 0, got " +
                             std::to_string(crease_noise_factor));
+  if (min_support < 1)
+    throw InvalidInputError("orientation: min_support must be >= 1, got " + std::to_string(min_support));
   if (min_crease_patch_points < 1)
     throw InvalidInputError("orientation: min_crease_patch_points must be >= 1, got " +
                             std::to_string(min_crease_patch_points));
 }
+
+namespace {
+
+// A pair of adjacent patches a < b with its summed vote v (> 0: same orientation).
+struct PatchEdge {
+  int a, b;
+  double v;
+};
+
+// PatchPropagation::SpanningTree: signs along a maximum spanning tree of |v| per component of the
+// patch graph (CSR `poff`/`padj`), grown from its largest patch (`patch_order`: by decreasing
+// size). Fills `components` with the patches of each component.
+std::vector<double> spanning_tree_signs(const std::vector<std::size_t>& poff,
+                                        const std::vector<std::pair<int, double>>& padj,
+                                        const std::vector<int>& patch_order, const std::vector<std::size_t>& patch_size,
+                                        std::vector<std::vector<int>>& components) {
+  const std::size_t np = patch_size.size();
+  std::vector<double> sign(np, 0.0);
+  std::vector<int> component(np, -1);
+  using Item = std::pair<double, std::pair<int, int>>;  // (|vote|, (-patch, signed parent + 1))
+  std::priority_queue<Item> heap;
+  for (int root : patch_order) {
+    if (component[static_cast<std::size_t>(root)] >= 0) continue;
+    const int comp = static_cast<int>(components.size());
+    components.emplace_back();
+    std::vector<int>& members = components.back();
+    heap.push({0.0, {-root, 0}});
+    while (!heap.empty()) {
+      const Item it = heap.top();
+      heap.pop();
+      const int u = -it.second.first;
+      const auto us = static_cast<std::size_t>(u);
+      if (component[us] >= 0) continue;
+      component[us] = comp;
+      members.push_back(u);
+      const int par = it.second.second;  // 0: root; else +-(parent + 1), sign = the vote's
+      sign[us] = par == 0 ? 1.0 : sign[static_cast<std::size_t>(std::abs(par) - 1)] * (par > 0 ? 1.0 : -1.0);
+      for (std::size_t k = poff[us]; k < poff[us + 1]; ++k) {
+        const int v = padj[k].first;
+        if (component[static_cast<std::size_t>(v)] >= 0) continue;
+        heap.push({std::abs(padj[k].second), {-v, padj[k].second >= 0 ? u + 1 : -(u + 1)}});
+      }
+    }
+  }
+  return sign;
+}
+
+// PatchPropagation::Agglomerative: greedy signed agglomeration. Every patch starts as a cluster;
+// repeatedly the two adjacent clusters with the largest |summed vote between them| merge, the
+// smaller one flipped when that sum is negative, and the votes of its other neighbours are added
+// (with its sign) to the merged cluster's. A single wrong vote between two large clusters is
+// thus outvoted by all the other pairs between them, where a spanning tree may take it as the
+// one link between two faces. Deterministic (ties: lower cluster ids first). Fills `components`
+// (the members of each final cluster, largest patch first as in `patch_order`).
+std::vector<double> agglomerative_signs(const std::vector<PatchEdge>& edges, const std::vector<int>& patch_order,
+                                        const std::vector<std::size_t>& patch_size,
+                                        std::vector<std::vector<int>>& components) {
+  const std::size_t np = patch_size.size();
+  std::vector<double> sign(np, 1.0);  // relative to the cluster's frame
+  std::vector<std::vector<int>> members(np);
+  std::vector<std::size_t> weight(patch_size);
+  std::vector<std::map<int, double>> adj(np);
+  for (std::size_t k = 0; k < np; ++k) members[k].assign(1, static_cast<int>(k));
+  for (const PatchEdge& e : edges) {
+    adj[static_cast<std::size_t>(e.a)][e.b] += e.v;
+    adj[static_cast<std::size_t>(e.b)][e.a] += e.v;
+  }
+  // (|v|, (-a, -b)) with a < b: largest first, then the lowest ids.
+  using Item = std::pair<double, std::pair<int, int>>;
+  std::priority_queue<Item> heap;
+  for (std::size_t a = 0; a < np; ++a)
+    for (const auto& [b, v] : adj[a])
+      if (static_cast<int>(a) < b) heap.push({std::abs(v), {-static_cast<int>(a), -b}});
+  std::vector<char> alive(np, 1);
+  while (!heap.empty()) {
+    const Item it = heap.top();
+    heap.pop();
+    int a = -it.second.first, b = -it.second.second;
+    if (!alive[static_cast<std::size_t>(a)] || !alive[static_cast<std::size_t>(b)]) continue;
+    const auto found = adj[static_cast<std::size_t>(a)].find(b);
+    if (found == adj[static_cast<std::size_t>(a)].end() || std::abs(found->second) != it.first) continue;  // stale
+    const double s = found->second >= 0 ? 1.0 : -1.0;
+    // Keep the heavier cluster (ties: the lower id) as `a`, merge `b` into it.
+    if (weight[static_cast<std::size_t>(b)] > weight[static_cast<std::size_t>(a)] ||
+        (weight[static_cast<std::size_t>(b)] == weight[static_cast<std::size_t>(a)] && b < a))
+      std::swap(a, b);
+    const auto as = static_cast<std::size_t>(a), bs = static_cast<std::size_t>(b);
+    for (int m : members[bs]) sign[static_cast<std::size_t>(m)] *= s;
+    members[as].insert(members[as].end(), members[bs].begin(), members[bs].end());
+    members[bs].clear();
+    weight[as] += weight[bs];
+    alive[bs] = 0;
+    adj[as].erase(b);
+    for (const auto& [c, v] : adj[bs]) {
+      if (c == a) continue;
+      auto& cs = adj[static_cast<std::size_t>(c)];
+      cs.erase(b);
+      const double w = (adj[as][c] += s * v);
+      cs[a] = w;
+      heap.push({std::abs(w), {-std::min(a, c), -std::max(a, c)}});
+    }
+    adj[bs].clear();
+  }
+  std::vector<int> cluster_of(np, -1);
+  for (std::size_t k = 0; k < np; ++k)
+    for (int m : members[k]) cluster_of[static_cast<std::size_t>(m)] = static_cast<int>(k);
+  std::vector<int> index(np, -1);
+  for (int root : patch_order) {
+    const int c = cluster_of[static_cast<std::size_t>(root)];
+    if (index[static_cast<std::size_t>(c)] >= 0) continue;
+    index[static_cast<std::size_t>(c)] = static_cast<int>(components.size());
+    components.push_back(members[static_cast<std::size_t>(c)]);
+  }
+  return sign;
+}
+
+}  // namespace
 
 PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourhoods& nb, Points& N,
                                               const PatchOrientationParams& params) {
@@ -255,6 +375,11 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
   patch.assign(n, -1);
   std::vector<std::size_t> patch_size;
   std::vector<int> queue;
+  // Support of a candidate: the members of the current patch (stamp) linked to it so far, and
+  // the sum of their n_u . n_v (its orientation once it joins).
+  std::vector<int> stamp(n, -1), support(n, 0);
+  std::vector<double> support_dot(n, 0.0);
+  const auto min_support = static_cast<std::size_t>(params.min_support);
   for (int seed : order) {
     if (patch[static_cast<std::size_t>(seed)] >= 0) continue;
     const int id = static_cast<int>(patch_size.size());
@@ -268,7 +393,15 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
         if (patch[vs] >= 0) return;
         const double d = S.row(u).dot(S.row(v));
         if (std::abs(d) < cos_smooth || std::abs(m.dot(S.row(v))) < cos_patch) return;
-        if (d < 0) S.row(v) *= -1.0;
+        if (stamp[vs] != id) {
+          stamp[vs] = id;
+          support[vs] = 0;
+          support_dot[vs] = 0.0;
+        }
+        ++support[vs];
+        support_dot[vs] += d;
+        if (static_cast<std::size_t>(support[vs]) < std::min(min_support, queue.size())) return;
+        if (support_dot[vs] < 0) S.row(v) *= -1.0;
         patch[vs] = id;
         queue.push_back(v);
       });
@@ -321,11 +454,7 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
   // Patch adjacency with the summed vote of the pair (CSR, both directions): the convexity sum
   // where the mean normals of the two sides' boundary points are more than crease_angle_deg
   // apart (as lines), the normal sum otherwise.
-  struct Edge {
-    int a, b;
-    double v;
-  };
-  std::vector<Edge> edges;
+  std::vector<PatchEdge> edges;
   for (std::size_t k = 0; k < votes.size();) {
     double dot = 0, conv = 0;
     Eigen::RowVector3d na = Eigen::RowVector3d::Zero(), nbs = Eigen::RowVector3d::Zero();
@@ -344,7 +473,7 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
     k = l;
   }
   std::vector<std::size_t> poff(np + 1, 0);
-  for (const Edge& e : edges) {
+  for (const PatchEdge& e : edges) {
     ++poff[static_cast<std::size_t>(e.a) + 1];
     ++poff[static_cast<std::size_t>(e.b) + 1];
   }
@@ -352,13 +481,14 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
   std::vector<std::pair<int, double>> padj(poff[np]);
   {
     std::vector<std::size_t> fill(poff.begin(), poff.end() - 1);
-    for (const Edge& e : edges) {
+    for (const PatchEdge& e : edges) {
       padj[fill[static_cast<std::size_t>(e.a)]++] = {e.b, e.v};
       padj[fill[static_cast<std::size_t>(e.b)]++] = {e.a, e.v};
     }
   }
 
-  // 3. Maximum spanning tree of |votes| per component, from its largest patch.
+  // 3. Relative signs of the patches from the summed votes, per component of the patch graph
+  // (spanning tree or agglomeration, see PatchPropagation); then the outward flip per component.
   std::vector<int> patch_order(np);
   for (std::size_t k = 0; k < np; ++k) patch_order[k] = static_cast<int>(k);
   std::stable_sort(patch_order.begin(), patch_order.end(), [&](int a, int b) {
@@ -372,31 +502,13 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
     sum_n.row(patch[i]) += S.row(ii);
     sum_np[static_cast<std::size_t>(patch[i])] += S.row(ii).dot(P.row(ii));
   }
-  std::vector<double> sign(np, 0.0);
-  std::vector<int> component(np, -1);
-  using Item = std::pair<double, std::pair<int, int>>;  // (|vote|, (-patch, signed parent + 1))
-  std::priority_queue<Item> heap;
-  for (int root : patch_order) {
-    if (component[static_cast<std::size_t>(root)] >= 0) continue;
-    const int comp = res.components++;
-    std::vector<int> members;
-    heap.push({0.0, {-root, 0}});
-    while (!heap.empty()) {
-      const Item it = heap.top();
-      heap.pop();
-      const int u = -it.second.first;
-      const auto us = static_cast<std::size_t>(u);
-      if (component[us] >= 0) continue;
-      component[us] = comp;
-      members.push_back(u);
-      const int par = it.second.second;  // 0: root; else +-(parent + 1), sign = the vote's
-      sign[us] = par == 0 ? 1.0 : sign[static_cast<std::size_t>(std::abs(par) - 1)] * (par > 0 ? 1.0 : -1.0);
-      for (std::size_t k = poff[us]; k < poff[us + 1]; ++k) {
-        const int v = padj[k].first;
-        if (component[static_cast<std::size_t>(v)] >= 0) continue;
-        heap.push({std::abs(padj[k].second), {-v, padj[k].second >= 0 ? u + 1 : -(u + 1)}});
-      }
-    }
+  std::vector<std::vector<int>> components;
+  const std::vector<double> sign =
+      params.propagation == PatchPropagation::SpanningTree
+          ? spanning_tree_signs(poff, padj, patch_order, patch_size, components)
+          : agglomerative_signs(edges, patch_order, patch_size, components);
+  std::vector<double> flip(np, 1.0);
+  for (const std::vector<int>& members : components) {
     // Outward flip of the component (divergence theorem, as in orient_normals_mst):
     // sum_i s_patch(i) n_i . (p_i - c) from per-patch sums.
     Eigen::RowVector3d c = Eigen::RowVector3d::Zero();
@@ -409,9 +521,11 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
     double flux = 0;
     for (int u : members) flux += sign[static_cast<std::size_t>(u)] * (sum_np[static_cast<std::size_t>(u)] - sum_n.row(u).dot(c));
     if (flux < 0)
-      for (int u : members) sign[static_cast<std::size_t>(u)] *= -1.0;
+      for (int u : members) flip[static_cast<std::size_t>(u)] = -1.0;
   }
-  for (std::size_t i = 0; i < n; ++i) S.row(static_cast<Eigen::Index>(i)) *= sign[static_cast<std::size_t>(patch[i])];
+  res.components = static_cast<int>(components.size());
+  for (std::size_t k = 0; k < np; ++k) flip[k] *= sign[k];
+  for (std::size_t i = 0; i < n; ++i) S.row(static_cast<Eigen::Index>(i)) *= flip[static_cast<std::size_t>(patch[i])];
   log_debug("orient_normals_patches: ", np, " patches, ", edges.size(), " patch pairs, ", res.components,
             " components");
   // 4. The given normals follow the reference.

@@ -20,6 +20,12 @@ enum class NormalOrientation {
   InputNormals,  ///< flip each PCA normal to agree with the given input normal (opt-in only)
 };
 
+/// How orient_normals_patches() turns the summed votes of adjacent patches into patch signs.
+enum class PatchPropagation {
+  SpanningTree,   ///< along a maximum spanning tree of |summed vote| from the largest patch
+  Agglomerative,  ///< greedy signed agglomeration of clusters by their summed votes
+};
+
 /// Parameters of orient_normals_patches(). Not in the paper (which orients with PCL's MST method).
 struct PatchOrientationParams {
   /// Region growing joins neighbours whose normal lines differ by at most this angle (degrees).
@@ -38,6 +44,23 @@ struct PatchOrientationParams {
   /// A seam counts as a crease only between patches of at least this many points (smaller
   /// patches are noise fragments whose mean normals and convexity votes are unreliable).
   int min_crease_patch_points = 30;
+  /// A point joins a growing patch only when at least min(min_support, patch size) members
+  /// are linked to it (each link passing both angle tests); its orientation is the sign of the
+  /// summed n_u . n_v of those links. 1 = any single link (the behaviour before
+  /// rfeps-consolidation-3). Across a thin wall (~4-5 delta at 0.5% noise) step 1 pulls a few
+  /// points of the two sides together, and single pairs with parallel normal lines then join
+  /// both sides into one patch, one of them inward. Measured, flipped fraction of the step-1
+  /// normals (n . g < -0.5) at 50K, seed 1, support 1 -> 3 (agglomerative): CGAL `part` 0.5%
+  /// noise 0.219 -> 0.0045 (MST 0.014), 1% 0.21 -> 0.047 (MST 0.41); fandisk 0.5% 0.033 ->
+  /// 0.0012 (MST 0.012), 1% 0.052 -> 0.0092 (MST 0.055); 4 gives the same figures, 6 is worse on
+  /// `part` at 1% (0.135). Test: Orientation.PatchesKeepTheTwoSidesOfAThinPlateApart.
+  int min_support = 3;
+  /// Patch signs from the votes (step 3 of orient_normals_patches). Agglomerative (default):
+  /// the spanning tree takes the single strongest link between two groups of patches, which can
+  /// be one wrong vote of a mixed patch. Measured as for min_support (support 3), spanning tree
+  /// -> agglomerative: `part` 0.5% 0.215 -> 0.0045, 1% 0.071 -> 0.047; fandisk 0.5% 0.0010 ->
+  /// 0.0012, 1% 0.012 -> 0.0092.
+  PatchPropagation propagation = PatchPropagation::Agglomerative;
   /// Throws InvalidInputError unless 0 < smooth_angle_deg <= patch_angle_deg < 90,
   /// 0 <= crease_angle_deg < 90, crease_noise_factor >= 0 and min_crease_patch_points >= 1.
   void validate() const;
@@ -84,9 +107,10 @@ int orient_normals_mst(const Points& P, const Neighbourhoods& nb, Points& N);
 /// any dihedral angle. Reference normals are the sharp normals of P (face normals up to ~delta
 /// from an edge) with, as anchor a_i, the centroid of the ball they were fitted to. Serial and
 /// deterministic:
-/// 1. smooth patches by region growing (seeds by increasing PCA residual, ties: lowest index),
-///    oriented inside by sign(n_u . n_v) along the growth (angles <= smooth_angle_deg), with
-///    normal lines within patch_angle_deg of the seed's;
+/// 1. smooth patches by region growing (seeds by increasing PCA residual, ties: lowest index):
+///    a point joins when min(min_support, patch size) members are linked to it with normal lines
+///    within smooth_angle_deg, its normal line is within patch_angle_deg of the seed's, and it is
+///    oriented by the sign of the summed n_u . n_v of those links;
 /// 2. every neighbour pair (i, j) in different patches A, B gives two votes for the relative
 ///    sign of A and B: the normal vote n_i . n_j, and the convexity vote: for oriented normals
 ///    s_i = (a_j - a_i) . n_i and s_j = (a_i - a_j) . n_j have the same sign (both < 0 across a
@@ -99,8 +123,10 @@ int orient_normals_mst(const Points& P, const Neighbourhoods& nb, Points& N);
 ///    90 degrees apart, which is why sign(n_i . n_j) propagation turns faces of thin wedges
 ///    inward; the convexity vote is noisier, and biased towards "flip" by noise on flat faces,
 ///    hence not used at smooth seams);
-/// 3. patches are oriented along a maximum spanning tree of |summed votes|, from the largest
-///    patch of each component; then each component is flipped as a whole when
+/// 3. patch signs: by greedy agglomeration (default; repeatedly merge the two adjacent clusters
+///    of patches with the largest |summed vote between them|, flipping one when it is negative)
+///    or along a maximum spanning tree of |summed votes| from the largest patch of each component
+///    (PatchPropagation); then each component is flipped as a whole when
 ///    sum_i n_i . (p_i - centroid) < 0 (outward for closed shapes);
 /// 4. each row of N is flipped to agree with its reference normal.
 /// Throws InvalidInputError on invalid parameters or when P, N and nb differ in size.

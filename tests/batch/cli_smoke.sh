@@ -17,9 +17,11 @@ grep -q "4 ok, 0 failed, 0 reused" "$work/out1.txt" || fail "summary line: $(cat
 
 # Plausible values: every output is a closed 2-manifold with the ground truth's genus (cube 0,
 # L-bracket 2), and at 0% noise EF1 reaches at least half of the GT-vs-GT ceiling. Why half: the
-# smoke run has 5,000 input points (10x fewer than the paper's 50K), so the mesh spacing (~0.01 in
-# the unit-diagonal frame) is twice the EF1 threshold 0.005; the reference RFEPS code reaches 84%
-# of the ceiling at 50K (METHOD.md), and this run measured 87% (cube) and 85% (L-bracket).
+# smoke run has 10,000 input points (5x fewer than the paper's 50K), so the mesh spacing (~0.007
+# in the unit-diagonal frame) exceeds the EF1 threshold 0.005; the reference RFEPS code reaches
+# 84% of the ceiling at 50K (METHOD.md), and this run measured 98% (cube) and 95% (L-bracket).
+# (At 5,000 points, 0.5% noise closed the L-bracket's holes with the default Patches orientation;
+# see configs/experiments/smoke.json.)
 python3 - "$work/run" <<'PY' || fail "smoke values"
 import json, pathlib, sys
 genus = {"cube": 0, "lbracket": 2}

@@ -64,7 +64,7 @@ TEST(ShippedConfigs, ExperimentsParseAndExpand) {
   EXPECT_EQ(expand_cases(smoke, depth).size(), 2u * 2u * 3u);  // default + depth 7 + depth 8
 
   const Experiment sm = load_experiment(kConfigs + "experiments/smoke.json");
-  EXPECT_EQ(sm.n_points, 5000u);
+  EXPECT_EQ(sm.n_points, 10000u);
   const std::vector<Case> cases = expand_cases(smoke, sm);
   ASSERT_EQ(cases.size(), 4u);
   EXPECT_EQ(cases[1].id, "cube/noise0.005/seed1/default/rfeps+rpd");
@@ -84,6 +84,7 @@ TEST(ShippedConfigs, PipelineConfigsParseToTheirStatedValues) {
   EXPECT_EQ(step1.consolidation.denoise.xi, 0.1);
   EXPECT_EQ(step1.consolidation.denoise.max_iterations, 10);
   EXPECT_EQ(step1.consolidation.denoise.filter_angle_deg, 0.0);
+  EXPECT_EQ(step1.consolidation.denoise.orientation, pipeline::NormalOrientation::Mst);
   EXPECT_EQ(noisy.consolidation.refine_points.max_iterations, pipeline::RefinePointsParams().max_iterations);
 }
 

@@ -70,6 +70,7 @@ TEST(Denoise, FeatureFilterKeepsCleanEdgesSharp) {
   paper.filter_angle_deg = 0;
   paper.xi = 0.1;
   paper.max_iterations = 10;
+  paper.orientation = NormalOrientation::Mst;
   DenoiseParams input = paper;  // the filter on the input's sharp normals
   input.filter_angle_deg = 30;
   input.filter_source = FilterSource::Input;

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <omp.h>
 #include <string>
@@ -105,6 +106,44 @@ TEST(Orientation, PatchesIndependentOfTheThreadCountAndRepeatable) {
   for (Eigen::Index i = 0; i < N0.rows(); ++i) ASSERT_NEAR(std::abs(A.row(i).dot(N0.row(i))), 1.0, 1e-12);
 }
 
+// A plate 4.8 delta thick at 0.5% noise (sigma 0.56 delta), the situation of CGAL's `part` (a
+// wall ~4 delta thick at 50K): noise brings a few points of the two sides within r of each other
+// and step 1 pulls them together, so that single neighbour pairs with parallel normal lines join
+// the two sides into one patch, and one side comes out inward. Growing a patch into a point only
+// when min(3, patch size) members are linked to it (min_support) keeps the sides apart.
+// Measured (20K, seed 7), inward fraction: support 1 (the previous default) 0.478; support 3 with
+// either propagation 0.0001 / 0.0000; MST 0.0057. At 3.9 delta all of them fail (~0.47); at
+// 5.7 delta all succeed.
+TEST(Orientation, PatchesKeepTheTwoSidesOfAThinPlateApart) {
+  const double kThick = 0.05;  // 4.8 delta at 20K samples
+  const test::AnalyticShape plate =
+      test::box(Eigen::Vector3d(-0.5, -0.3, 0.0), Eigen::Vector3d(0.5, 0.3, kThick), "plate");
+  const test::SampledShape s = test::sample(plate, 20000, 0.005, 7);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  auto run = [&](int support, PatchPropagation propagation) {
+    DenoiseParams dp;
+    dp.orientation = NormalOrientation::Patches;
+    dp.patch_orientation.min_support = support;
+    dp.patch_orientation.propagation = propagation;
+    const DenoiseResult d = denoise(s.cloud.P, nbr.nb, nbr.delta, dp);
+    return test::orientation_breakdown(plate, s.cloud.P, d.N, s.cloud.N, nbr.delta);
+  };
+  std::printf("plate thickness %.2f delta, sigma %.2f delta\n", kThick / nbr.delta,
+              0.005 * std::sqrt(1.0 + 0.36 + kThick * kThick) / nbr.delta);
+  const test::OrientationBreakdown single = run(1, PatchPropagation::SpanningTree);
+  const test::OrientationBreakdown tree = run(3, PatchPropagation::SpanningTree);
+  const test::OrientationBreakdown joint = run(3, PatchPropagation::Agglomerative);
+  DenoiseParams mp;
+  const DenoiseResult dm = denoise(s.cloud.P, nbr.nb, nbr.delta, mp);
+  report("plate, mst", test::orientation_breakdown(plate, s.cloud.P, dm.N, s.cloud.N, nbr.delta));
+  report("plate, support 1, tree", single);
+  report("plate, support 3, tree", tree);
+  report("plate, support 3, agglomerative", joint);
+  EXPECT_GT(single.inward_fraction(), 0.1);
+  EXPECT_LT(tree.inward_fraction(), 0.001);
+  EXPECT_LT(joint.inward_fraction(), 0.001);
+}
+
 TEST(Orientation, PatchesSeparateComponentsAreEachOutward) {
   // Two cubes far apart: two components, each oriented outward.
   test::SampledShape a = test::sample(test::cube(), 6000, 0.0, 3);
@@ -140,6 +179,9 @@ TEST(Orientation, PatchParametersAndSizesAreChecked) {
   EXPECT_THROW(p.validate(), InvalidInputError);
   p = PatchOrientationParams();
   p.crease_angle_deg = -1;
+  EXPECT_THROW(p.validate(), InvalidInputError);
+  p = PatchOrientationParams();
+  p.min_support = 0;
   EXPECT_THROW(p.validate(), InvalidInputError);
   DenoiseParams dp;
   dp.patch_orientation.crease_angle_deg = 95;
