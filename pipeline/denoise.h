@@ -76,8 +76,8 @@ struct DenoiseParams {
   /// paper_defaults_builtin_cgal4 before and after): F1 clean 0.782 -> 0.844, 0.25% 0.721 ->
   /// 0.793, 0.5% 0.624 -> 0.672, 1% 0.375 -> 0.431; EF1 0.596 -> 0.680, 0.483 -> 0.569, 0.202 ->
   /// 0.214, 0.050 -> 0.058; NC at 1% 0.746 -> 0.784. Sparse samples of small holes are its weak
-  /// point: at 5K points and 0.5% noise the L-bracket's mounting holes close (genus 0 or 1 of 2
-  /// on two of three seeds; MST keeps them; from 8K points on, both keep them).
+  /// point: at 5K points and 0.5% noise the L-bracket's mounting holes close (`rfeps run`, sample
+  /// seeds 1-3: genus 0, 1, 2 of 2; MST 2, 2, 2; at 8K and 10K points Patches gives 2, 2, 2).
   NormalOrientation orientation = NormalOrientation::Patches;
   /// Parameters of the Patches orientation (our addition; unused by the other methods).
   PatchOrientationParams patch_orientation;

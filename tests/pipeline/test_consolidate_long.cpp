@@ -49,15 +49,18 @@ TEST(ConsolidateLong, TruncatedEdgeSolveCoversMore50K) {
   EXPECT_GT(t.covered, e.covered + 0.02);  // measured 0.915 vs 0.883
 }
 
-// At 0.5% noise and 50K samples sigma is ~0.65 delta; the sign agreement of the step-1 normals
-// away from edges was 0.9865 (cube) and 0.9797 (block) before step 1's feature filter (with it,
-// consolidation_figures gives 0.9903 and 0.9827 for all points): the 99.5% is met at 20K (0.997)
-// but not here. Floor: 0.975.
+// At 0.5% noise and 50K samples sigma is ~0.65 delta. The orientation target: >= 99.5% of
+// the step-1 normals agree in sign with the GT normals, counted over the points farther than r
+// from the GT edges (nearer ones may carry the other face's normal, see orientation_checks.h).
+// With MST (rfeps-consolidation-2) this was 0.9865 (cube) and 0.9797 (block); with the Patches
+// orientation 0.9998 and 0.9994 (seed 7).
 TEST(ConsolidateLong, NoisyCubeAndBlock50K) {
   for (const char* shape : {"cube", "block"}) {
     const test::ConsolidationFigures f = test::run_consolidation(shape, 50000, 0.005);
+    std::printf("%s 50K 0.5%%: orientation beyond r %.4f, msd %.3g -> %.3g\n", shape, f.orientation, f.msd_in,
+                f.msd_out);
     EXPECT_LT(f.msd_out, 0.8 * f.msd_in) << shape;
-    EXPECT_GE(f.orientation, 0.975) << shape;
+    EXPECT_GE(f.orientation, 0.995) << shape;
   }
 }
 

@@ -60,8 +60,9 @@ TEST(Orientation, MstFlipsWholeFacesOfWedgesPatchesDoNot) {
 // (20K samples; 50K in the long tests). The orientation error is the "inward" fraction: clear
 // flips that no GT face within 2 delta supports (a clear flip n . g < -0.5 near an acute edge is
 // usually the other face's correctly oriented normal: on wedge120 clean 1.9% clear flips, 0.03%
-// inward). Bounds: clean, inward <= 0.1% (measured <= 0.03%); 0.5% noise (sigma ~ 0.6-1 delta),
-// inward < 1% (measured: block 0.72%, wedge60 0.36%, the others <= 0.14%). wedge150 is left out:
+// inward). Bounds: clean, inward <= 0.1% (measured <= 0.08%); 0.5% noise (sigma ~ 0.6-1 delta),
+// inward < 1% on the wedges (measured 0.03-0.50%, wedge120 the highest) and <= 0.1% on the other
+// shapes (measured <= 0.02%; with min_support 1 and the spanning tree block had 0.72%). wedge150 is left out:
 // its 15-degree base edges are thinner than 2 delta over ~8 delta, the patches creep around them
 // and a face comes out inward already when clean (inward 20% at 20K; at 50K 42%, MST 45%).
 class OrientationOnShape : public ::testing::TestWithParam<const char*> {};
@@ -78,6 +79,7 @@ TEST_P(OrientationOnShape, FewInwardAtHalfPercentNoise) {
   const test::OrientationBreakdown b = step1_breakdown(c, NormalOrientation::Patches);
   report(std::string(GetParam()) + " 0.5% noise", b);
   EXPECT_LT(b.inward_fraction(), 0.01);
+  if (std::string(GetParam()).rfind("wedge", 0) != 0) EXPECT_LE(b.inward_fraction(), 0.001);
 }
 
 INSTANTIATE_TEST_SUITE_P(BuiltIn, OrientationOnShape,
