@@ -7,6 +7,8 @@ add_library(rfeps_batch
   cases.cpp
   runner.cpp
   report.cpp
+  report_util.cpp
+  report_sections.cpp
 )
 add_library(rfeps::batch ALIAS rfeps_batch)
 target_link_libraries(rfeps_batch PUBLIC rfeps::core nlohmann_json::nlohmann_json PRIVATE OpenMP::OpenMP_CXX Threads::Threads)
