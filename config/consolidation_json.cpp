@@ -88,6 +88,29 @@ class ObjectReader {
   std::set<std::string> used_;
 };
 
+// Writes the keys of one JSON object: the same calls as ObjectReader, so that one visit of the
+// parameters both reads and writes them.
+class ObjectWriter {
+ public:
+  void number(const std::string& k, const double& v) { j_[k] = v; }
+  void integer(const std::string& k, const int& v) { j_[k] = v; }
+  void unsigned64(const std::string& k, const std::uint64_t& v) { j_[k] = v; }
+  void boolean(const std::string& k, const bool& v) { j_[k] = v; }
+  template <class E>
+  void enumeration(const std::string& k, const E& v, const std::vector<std::pair<std::string, E>>& names) {
+    for (const auto& n : names)
+      if (n.second == v) {
+        j_[k] = n.first;
+        return;
+      }
+    j_[k] = names.front().first;
+  }
+  json& value() { return j_; }
+
+ private:
+  json j_ = json::object();
+};
+
 const std::vector<std::pair<std::string, pipeline::DenoiseScaling>> kScaling = {
     {"paper", pipeline::DenoiseScaling::Paper}, {"normalized", pipeline::DenoiseScaling::Normalized}};
 const std::vector<std::pair<std::string, pipeline::FilterSource>> kFilterSource = {
@@ -118,13 +141,6 @@ const std::vector<std::pair<std::string, pipeline::PerturbationStage>> kStage = 
     {"before_edge_zone", pipeline::PerturbationStage::BeforeEdgeZone},
     {"before_edge_points", pipeline::PerturbationStage::BeforeEdgePoints}};
 
-template <class E>
-std::string name_of(E v, const std::vector<std::pair<std::string, E>>& names) {
-  for (const auto& n : names)
-    if (n.second == v) return n.first;
-  return names.front().first;
-}
-
 // Runs `fn` on the sub-object `key` when present, then checks it for unknown keys.
 template <class Fn>
 void section(ObjectReader& parent, const std::string& key, Fn&& fn) {
@@ -133,6 +149,14 @@ void section(ObjectReader& parent, const std::string& key, Fn&& fn) {
     fn(r);
     r.finish();
   }
+}
+
+// Writes the sub-object `key` filled by `fn`.
+template <class Fn>
+void section(ObjectWriter& parent, const std::string& key, Fn&& fn) {
+  ObjectWriter w;
+  fn(w);
+  parent.value()[key] = std::move(w.value());
 }
 
 // Re-throws a validate() error with the section path in front.
@@ -145,24 +169,22 @@ void validated(const P& p, const std::string& path) {
   }
 }
 
-}  // namespace
-
-pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::string& path) {
-  pipeline::ConsolidationParams p;
-  ObjectReader r(j, path);
+// Every key of the consolidation section, once: read by ObjectReader, written by ObjectWriter.
+template <class IO>
+void visit(IO& r, pipeline::ConsolidationParams& p) {
   r.boolean("normalize", p.normalize);
   r.boolean("renormalize_after_refinement", p.renormalize_after_refinement);
   r.boolean("spatial_order", p.spatial_order);
-  section(r, "neighbourhood", [&](ObjectReader& s) {
+  section(r, "neighbourhood", [&](IO& s) {
     s.number("radius", p.neighbourhood.radius);
     s.integer("spacing_k", p.neighbourhood.spacing_k);
     s.integer("min_points", p.neighbourhood.min_points);
   });
-  section(r, "denoise", [&](ObjectReader& s) {
+  section(r, "denoise", [&](IO& s) {
     s.number("xi", p.denoise.xi);
     s.enumeration("scaling", p.denoise.scaling, kScaling);
     s.enumeration("orientation", p.denoise.orientation, kOrientation);
-    section(s, "patch_orientation", [&](ObjectReader& o) {
+    section(s, "patch_orientation", [&](IO& o) {
       o.number("smooth_angle_deg", p.denoise.patch_orientation.smooth_angle_deg);
       o.number("patch_angle_deg", p.denoise.patch_orientation.patch_angle_deg);
       o.number("crease_angle_deg", p.denoise.patch_orientation.crease_angle_deg);
@@ -179,7 +201,7 @@ pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::
     s.number("relative_tolerance", p.denoise.relative_tolerance);
     s.integer("memory", p.denoise.memory);
   });
-  section(r, "edge_zone", [&](ObjectReader& s) {
+  section(r, "edge_zone", [&](IO& s) {
     s.enumeration("method", p.edge_zone.method, kZoneMethod);
     s.number("epsilon", p.edge_zone.epsilon);
     s.boolean("distance_weights", p.edge_zone.distance_weights);
@@ -188,7 +210,7 @@ pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::
     s.enumeration("cost", p.edge_zone.cost, kZoneCost);
     s.integer("max_iterations", p.edge_zone.max_iterations);
   });
-  section(r, "normal_regularization", [&](ObjectReader& s) {
+  section(r, "normal_regularization", [&](IO& s) {
     s.enumeration("method", p.normal_regularization.method, kRegMethod);
     s.number("epsilon", p.normal_regularization.epsilon);
     s.integer("max_iterations", p.normal_regularization.max_iterations);
@@ -196,7 +218,7 @@ pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::
     s.integer("refit_iterations", p.normal_regularization.refit_iterations);
     s.number("refit_angle_deg", p.normal_regularization.refit_angle_deg);
   });
-  section(r, "refine_points", [&](ObjectReader& s) {
+  section(r, "refine_points", [&](IO& s) {
     s.enumeration("scope", p.refine_points.scope, kScope);
     s.number("angle_deg", p.refine_points.angle_deg);
     s.integer("max_iterations", p.refine_points.max_iterations);
@@ -209,7 +231,7 @@ pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::
     s.integer("cg_iterations", p.refine_points.cg_iterations);
     s.number("cg_tolerance", p.refine_points.cg_tolerance);
   });
-  section(r, "edge_points", [&](ObjectReader& s) {
+  section(r, "edge_points", [&](IO& s) {
     s.number("mu", p.edge_points.mu);
     s.enumeration("solve", p.edge_points.solve, kEdgeSolve);
     s.number("truncation", p.edge_points.truncation);
@@ -217,12 +239,20 @@ pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::
     s.integer("min_other_side", p.edge_points.min_other_side);
     s.number("other_side_angle_deg", p.edge_points.other_side_angle_deg);
   });
-  section(r, "perturbation", [&](ObjectReader& s) {
+  section(r, "perturbation", [&](IO& s) {
     s.enumeration("stage", p.perturbation.stage, kStage);
     s.number("flip_fraction", p.perturbation.flip_fraction);
     s.number("tau", p.perturbation.tau);
     s.unsigned64("seed", p.perturbation.seed);
   });
+}
+
+}  // namespace
+
+pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::string& path) {
+  pipeline::ConsolidationParams p;
+  ObjectReader r(j, path);
+  visit(r, p);
   r.finish();
   validated(p.neighbourhood, path + ".neighbourhood");
   validated(p.denoise, path + ".denoise");
@@ -235,66 +265,10 @@ pipeline::ConsolidationParams consolidation_from_json(const json& j, const std::
 }
 
 json consolidation_to_json(const pipeline::ConsolidationParams& p) {
-  json j;
-  j["normalize"] = p.normalize;
-  j["renormalize_after_refinement"] = p.renormalize_after_refinement;
-  j["spatial_order"] = p.spatial_order;
-  j["neighbourhood"] = {{"radius", p.neighbourhood.radius},
-                        {"spacing_k", p.neighbourhood.spacing_k},
-                        {"min_points", p.neighbourhood.min_points}};
-  j["denoise"] = {{"xi", p.denoise.xi},
-                  {"scaling", name_of(p.denoise.scaling, kScaling)},
-                  {"orientation", name_of(p.denoise.orientation, kOrientation)},
-                  {"patch_orientation",
-                   {{"smooth_angle_deg", p.denoise.patch_orientation.smooth_angle_deg},
-                    {"patch_angle_deg", p.denoise.patch_orientation.patch_angle_deg},
-                    {"crease_angle_deg", p.denoise.patch_orientation.crease_angle_deg},
-                    {"crease_noise_factor", p.denoise.patch_orientation.crease_noise_factor},
-                    {"min_crease_patch_points", p.denoise.patch_orientation.min_crease_patch_points},
-                    {"propagation", name_of(p.denoise.patch_orientation.propagation, kPropagation)},
-                    {"min_support", p.denoise.patch_orientation.min_support}}},
-                  {"sharp_normals", p.denoise.sharp_normals},
-                  {"filter_angle_deg", p.denoise.filter_angle_deg},
-                  {"filter_source", name_of(p.denoise.filter_source, kFilterSource)},
-                  {"filter_first_iterations", p.denoise.filter_first_iterations},
-                  {"max_iterations", p.denoise.max_iterations},
-                  {"relative_tolerance", p.denoise.relative_tolerance},
-                  {"memory", p.denoise.memory}};
-  j["edge_zone"] = {{"method", name_of(p.edge_zone.method, kZoneMethod)},
-                    {"epsilon", p.edge_zone.epsilon},
-                    {"distance_weights", p.edge_zone.distance_weights},
-                    {"angle_deg", p.edge_zone.angle_deg},
-                    {"cost_threshold", p.edge_zone.cost_threshold},
-                    {"cost", name_of(p.edge_zone.cost, kZoneCost)},
-                    {"max_iterations", p.edge_zone.max_iterations}};
-  j["normal_regularization"] = {{"method", name_of(p.normal_regularization.method, kRegMethod)},
-                                {"epsilon", p.normal_regularization.epsilon},
-                                {"max_iterations", p.normal_regularization.max_iterations},
-                                {"refit_near_zone", p.normal_regularization.refit_near_zone},
-                                {"refit_iterations", p.normal_regularization.refit_iterations},
-                                {"refit_angle_deg", p.normal_regularization.refit_angle_deg}};
-  j["refine_points"] = {{"scope", name_of(p.refine_points.scope, kScope)},
-                        {"angle_deg", p.refine_points.angle_deg},
-                        {"max_iterations", p.refine_points.max_iterations},
-                        {"relative_tolerance", p.refine_points.relative_tolerance},
-                        {"memory", p.refine_points.memory},
-                        {"rings", p.refine_points.rings},
-                        {"free_normals", p.refine_points.free_normals},
-                        {"solver", name_of(p.refine_points.solver, kRefineSolver)},
-                        {"gauss_newton_iterations", p.refine_points.gauss_newton_iterations},
-                        {"cg_iterations", p.refine_points.cg_iterations},
-                        {"cg_tolerance", p.refine_points.cg_tolerance}};
-  j["edge_points"] = {{"mu", p.edge_points.mu},
-                      {"solve", name_of(p.edge_points.solve, kEdgeSolve)},
-                      {"truncation", p.edge_points.truncation},
-                      {"max_shift", p.edge_points.max_shift},
-                      {"min_other_side", p.edge_points.min_other_side},
-                      {"other_side_angle_deg", p.edge_points.other_side_angle_deg}};
-  j["perturbation"] = {{"stage", name_of(p.perturbation.stage, kStage)},
-                       {"flip_fraction", p.perturbation.flip_fraction},
-                       {"tau", p.perturbation.tau},
-                       {"seed", p.perturbation.seed}};
-  return j;
+  ObjectWriter w;
+  pipeline::ConsolidationParams q = p;
+  visit(w, q);
+  return std::move(w.value());
 }
 
 }  // namespace rfeps::config
