@@ -77,6 +77,7 @@ Command add_consolidate_command(CLI::App& app) {
             s["delta"] = r.delta;
             s["delta_normalized"] = r.delta_normalized;
             s["radius"] = r.radius;
+            if (r.noise_sigma >= 0) s["noise_sigma"] = r.noise_sigma;
             s["denoise_iterations"] = r.denoise_iterations;
             s["refine_iterations"] = r.refine_iterations;
             s["times"] = {{"T0", r.times.t0}, {"T1", r.times.t1}, {"T2", r.times.t2}, {"T3", r.times.t3},

@@ -41,6 +41,7 @@ ConsolidationStage run_consolidation(const PointCloud& input, const config::Pipe
     st.info = {{"input_points", r.input_points}, {"edge_zone_points", r.edge_zone_points},
                {"thin_rejected", r.thin_rejected}, {"edge_points", r.edge_points},
                {"delta", r.delta}, {"radius", r.radius}, {"components", r.components}};
+    if (r.noise_sigma >= 0) st.info["noise_sigma"] = r.noise_sigma;
   } else {
     // The paper gives every method the same information: positions only. Input normals (the
     // exact sample normals of synthetic runs) are dropped; methods that need normals get PCA +

@@ -179,6 +179,8 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
     s.number("radius", p.neighbourhood.radius);
     s.integer("spacing_k", p.neighbourhood.spacing_k);
     s.integer("min_points", p.neighbourhood.min_points);
+    s.number("noisy_radius", p.neighbourhood.noisy_radius);
+    s.number("noise_threshold", p.neighbourhood.noise_threshold);
   });
   section(r, "denoise", [&](IO& s) {
     s.number("xi", p.denoise.xi);

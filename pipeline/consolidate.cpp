@@ -55,6 +55,7 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   res.delta_normalized = nbr.delta;
   res.delta = nbr.delta * sim.scale;
   res.radius = nbr.r * sim.scale;
+  res.noise_sigma = nbr.noise_sigma >= 0 ? nbr.noise_sigma * sim.scale : -1.0;
   res.fallback_neighbourhoods = nbr.fallback_count;
   report(0.05);
 

@@ -62,6 +62,9 @@ struct ConsolidationResult {
   double delta = 0;             ///< average spacing in the input frame
   double delta_normalized = 0;  ///< average spacing in the paper's frame
   double radius = 0;            ///< r-ball radius in the input frame
+  /// Estimated noise sigma in the input frame (estimate_noise_sigma) when the noise-adaptive
+  /// radius is on (neighbourhood.noisy_radius > 0), else -1.
+  double noise_sigma = -1;
   ConsolidationTimes times;
   std::size_t input_points = 0;
   std::size_t edge_zone_points = 0;   ///< step 2, label 1

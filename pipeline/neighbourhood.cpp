@@ -3,7 +3,11 @@
 #include "core/errors.h"
 #include "core/spacing.h"
 
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <string>
 
 namespace rfeps::pipeline {
@@ -13,6 +17,39 @@ void NeighbourhoodParams::validate() const {
     throw InvalidInputError("neighbourhood.radius must be > 0 (units of delta), got " + std::to_string(radius));
   if (spacing_k < 1) throw InvalidInputError("neighbourhood.spacing_k must be >= 1");
   if (min_points < 0) throw InvalidInputError("neighbourhood.min_points must be >= 0");
+  if (!(noisy_radius >= 0) || !std::isfinite(noisy_radius))
+    throw InvalidInputError("neighbourhood.noisy_radius must be >= 0 (units of delta; 0 = off), got " +
+                            std::to_string(noisy_radius));
+  if (!(noise_threshold >= 0) || !std::isfinite(noise_threshold))
+    throw InvalidInputError("neighbourhood.noise_threshold must be >= 0, got " + std::to_string(noise_threshold));
+}
+
+double estimate_noise_sigma(const Points& P, const Neighbourhoods& nb) {
+  const std::size_t n = nb.size();
+  std::vector<double> lambda(n, -1.0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t k = nb.count(i);
+    if (k < 3) continue;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (std::size_t e = nb.offset[i]; e < nb.offset[i + 1]; ++e) c += P.row(nb.index[e]).transpose();
+    c /= static_cast<double>(k);
+    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+    for (std::size_t e = nb.offset[i]; e < nb.offset[i + 1]; ++e) {
+      const Eigen::Vector3d d = P.row(nb.index[e]).transpose() - c;
+      C += d * d.transpose();
+    }
+    C /= static_cast<double>(k);
+    lambda[i] = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  }
+  std::vector<double> v;
+  v.reserve(n);
+  for (double l : lambda)
+    if (l >= 0) v.push_back(l);
+  if (v.empty()) return 0.0;
+  auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return std::sqrt(std::max(0.0, *mid));
 }
 
 NeighbourhoodResult build_neighbourhoods(const Points& P, const NeighbourhoodParams& params) {
@@ -20,8 +57,17 @@ NeighbourhoodResult build_neighbourhoods(const Points& P, const NeighbourhoodPar
   const KdTree tree(P);
   NeighbourhoodResult res;
   res.delta = average_spacing(tree, params.spacing_k);
+  res.radius = params.radius;
   res.r = params.radius * res.delta;
   res.nb = tree.radius_all(res.r, /*include_self=*/true);
+  if (params.noisy_radius > 0) {
+    res.noise_sigma = estimate_noise_sigma(P, res.nb);
+    if (res.noise_sigma > params.noise_threshold * res.delta && params.noisy_radius != params.radius) {
+      res.radius = params.noisy_radius;
+      res.r = params.noisy_radius * res.delta;
+      res.nb = tree.radius_all(res.r, /*include_self=*/true);
+    }
+  }
   if (params.min_points <= 0) return res;
 
   const std::size_t n = res.nb.size();

@@ -17,7 +17,20 @@ struct NeighbourhoodParams {
   /// `min_points` nearest points instead (kNN fallback for sparse spots; not in the paper,
   /// which is silent about nearly empty balls). 0 disables the fallback.
   int min_points = 6;
-  /// Throws InvalidInputError on a non-positive radius, spacing_k < 1 or min_points < 0.
+  /// Noise-adaptive radius (our addition; 0 = off, the paper's fixed r): when > 0, the noise is
+  /// estimated first on the r-balls of `radius` (estimate_noise_sigma) and, when it exceeds
+  /// noise_threshold x delta, every neighbourhood uses this radius (units of delta) instead.
+  /// Measured with a fixed r = 3 delta against 2 (results/radius_builtin_cgal4/): much better at
+  /// 0.5% and 1% noise, worse on clean and 0.25% input; see configs/noisy_scans.json.
+  double noisy_radius = 0.0;
+  /// Noise level (estimated sigma over delta) above which noisy_radius applies. Measured at 50K
+  /// points (seed 1), estimated sigma / delta: clean <= 0.010; 0.25% noise 0.30 (cube), 0.31
+  /// (block), 0.37 (wedge120, rotor), 0.38 (fandisk), 0.39 (part); 0.5% 0.46 (cube), 0.47
+  /// (block), 0.52-0.55 (wedge120, fandisk, part, rotor); 1% 0.64 (part). 0.42 lies between the
+  /// 0.25% and 0.5% groups, the levels where r = 3 delta starts to win (see noisy_radius).
+  double noise_threshold = 0.42;
+  /// Throws InvalidInputError on a non-positive radius, spacing_k < 1, min_points < 0, a
+  /// negative or non-finite noisy_radius or noise_threshold.
   void validate() const;
 };
 
@@ -26,7 +39,17 @@ struct NeighbourhoodResult {
   double r = 0;         ///< ball radius = radius x delta
   Neighbourhoods nb;    ///< per point, itself first, then its neighbours by increasing distance
   std::size_t fallback_count = 0;  ///< points that got the kNN fallback
+  double radius = 0;    ///< the radius used, in units of delta (params.radius or noisy_radius)
+  double noise_sigma = -1;  ///< estimated noise (length unit of P) when noisy_radius > 0, else -1
 };
+
+/// Noise estimate of a sampled surface: the square root of the median, over the points, of the
+/// smallest eigenvalue of the covariance of their neighbourhood (the variance across the local
+/// tangent plane; the median ignores the points near edges, whose balls are not planar). For a
+/// plane with Gaussian noise sigma (up to ~r/6) along its normal and ~12 points a ball it is
+/// about 0.84 sigma; larger noise is underestimated (the balls no longer hold its spread).
+/// Returns 0 for fewer than one point with a neighbourhood of at least 3 points.
+double estimate_noise_sigma(const Points& P, const Neighbourhoods& nb);
 
 /// Spacing and r-ball neighbourhoods of `P` (#P by 3, at least spacing_k + 1 points).
 /// Each neighbourhood contains the point itself first (distance 0). With the kNN fallback the

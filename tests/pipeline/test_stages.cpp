@@ -11,10 +11,68 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace rfeps::pipeline {
 namespace {
+
+// A unit square sampled uniformly, with Gaussian noise of `sigma` along its normal (Box-Muller).
+Points noisy_plane(std::size_t n, double sigma, std::uint64_t seed) {
+  SplitMix64 rng(seed);
+  Points P(static_cast<Eigen::Index>(n), 3);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const double u1 = std::max(rng.uniform(), 1e-300), u2 = rng.uniform();
+    P.row(i) << rng.uniform(), rng.uniform(), sigma * std::sqrt(-2 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+  }
+  return P;
+}
+
+// estimate_noise_sigma on a plane: 0 when clean, about 0.84 sigma below sigma ~ r/6 (measured
+// 0.844 at 0.1 delta and 0.842 at 0.3 delta, 20K points; the fitted plane absorbs part of the
+// spread of ~12 points a ball).
+TEST(NoiseEstimate, PlaneWithKnownNoise) {
+  const NeighbourhoodResult clean = build_neighbourhoods(noisy_plane(20000, 0.0, 1), NeighbourhoodParams());
+  EXPECT_LT(estimate_noise_sigma(noisy_plane(20000, 0.0, 1), clean.nb), 1e-12);
+  for (double f : {0.1, 0.3}) {
+    const double sigma = f * clean.delta;
+    const Points P = noisy_plane(20000, sigma, 2);
+    const NeighbourhoodResult nbr = build_neighbourhoods(P, NeighbourhoodParams());
+    const double ratio = estimate_noise_sigma(P, nbr.nb) / sigma;
+    std::printf("plane, sigma %.1f delta: estimate / sigma %.3f\n", f, ratio);
+    EXPECT_GT(ratio, 0.75);
+    EXPECT_LT(ratio, 1.0);
+  }
+}
+
+// The noise-adaptive radius: off by default; with noisy_radius 3, a clean cube keeps r = 2 delta
+// and a noisy one (1% of the diagonal at 20K points: sigma ~ 1 delta; estimate 0.52 delta)
+// switches to 3 delta.
+TEST(NoiseEstimate, NoisyRadiusSwitchesOnlyOnNoisyInput) {
+  NeighbourhoodParams adaptive;
+  adaptive.noisy_radius = 3.0;
+  const test::SampledShape clean = test::sample(test::cube(), 20000, 0.0, 3);
+  const test::SampledShape noisy = test::sample(test::cube(), 20000, 0.01, 3);
+  const NeighbourhoodResult d = build_neighbourhoods(noisy.cloud.P, NeighbourhoodParams());
+  EXPECT_EQ(d.radius, 2.0);
+  EXPECT_EQ(d.noise_sigma, -1.0);
+  const NeighbourhoodResult c = build_neighbourhoods(clean.cloud.P, adaptive);
+  const NeighbourhoodResult m = build_neighbourhoods(noisy.cloud.P, adaptive);
+  std::printf("cube 20K: estimated sigma / delta clean %.3f, 1%% noise %.3f\n", c.noise_sigma / c.delta,
+              m.noise_sigma / m.delta);
+  EXPECT_EQ(c.radius, 2.0);
+  EXPECT_NEAR(c.r, 2.0 * c.delta, 1e-15);
+  EXPECT_EQ(m.radius, 3.0);
+  EXPECT_NEAR(m.r, 3.0 * m.delta, 1e-15);
+  EXPECT_GT(m.nb.index.size(), 2 * d.nb.index.size());  // balls of 3 vs 2 delta: ~2.25x the entries
+  NeighbourhoodParams bad;
+  bad.noisy_radius = -1;
+  EXPECT_THROW(bad.validate(), InvalidInputError);
+  bad = NeighbourhoodParams();
+  bad.noise_threshold = std::nan("");
+  EXPECT_THROW(bad.validate(), InvalidInputError);
+}
 
 TEST(NormalRegularization, MostSignificantOfThreeIsTheLargestCluster) {
   const Eigen::Vector3d a(0, 0, 1), b(1, 0, 0), c(0, 1, 0);
