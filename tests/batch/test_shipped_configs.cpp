@@ -77,7 +77,8 @@ TEST(ShippedConfigs, PipelineConfigsParseToTheirStatedValues) {
   EXPECT_EQ(config::consolidation_to_json(paper.consolidation),
             config::consolidation_to_json(pipeline::ConsolidationParams()));
   const config::PipelineConfig noisy = config::read_pipeline_config(kConfigs + "noisy_scans.json");
-  EXPECT_EQ(noisy.consolidation.neighbourhood.radius, 3.0);
+  EXPECT_EQ(noisy.consolidation.neighbourhood.radius, 2.0);
+  EXPECT_EQ(noisy.consolidation.neighbourhood.noisy_radius, 3.0);
   EXPECT_EQ(noisy.consolidation.denoise.xi, pipeline::DenoiseParams().xi);
   const config::PipelineConfig step1 = config::read_pipeline_config(kConfigs + "paper_step1.json");
   EXPECT_EQ(step1.consolidation.denoise.xi, 0.1);
