@@ -26,8 +26,10 @@ struct NeighbourhoodParams {
   /// Noise level (estimated sigma over delta) above which noisy_radius applies. Measured at 50K
   /// points (seed 1), estimated sigma / delta: clean <= 0.010; 0.25% noise 0.30 (cube), 0.31
   /// (block), 0.37 (wedge120, rotor), 0.38 (fandisk), 0.39 (part); 0.5% 0.46 (cube), 0.47
-  /// (block), 0.52-0.55 (wedge120, fandisk, part, rotor); 1% 0.64 (part). 0.42 lies between the
-  /// 0.25% and 0.5% groups, the levels where r = 3 delta starts to win (see noisy_radius).
+  /// (block), 0.52-0.55 (wedge120, fandisk, part, rotor); 1% 0.64 (part). Over the 14 models of
+  /// results/radius_builtin_cgal4/: clean <= 0.010, 0.25% 0.30-0.39, 0.5% 0.46-0.55, 1% 0.59-0.64.
+  /// 0.42 lies between the 0.25% and 0.5% groups, the levels where r = 3 delta starts to win (see
+  /// noisy_radius); there the adaptive cases gave the metrics of the fixed-radius cases.
   double noise_threshold = 0.42;
   /// Throws InvalidInputError on a non-positive radius, spacing_k < 1, min_points < 0, a
   /// negative or non-finite noisy_radius or noise_threshold.
