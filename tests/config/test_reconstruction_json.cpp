@@ -57,7 +57,8 @@ TEST(ReconstructionJson, ErrorsNameTheKeyPath) {
             "reconstruction.repair.fill_holes: expected true or false");
   EXPECT_EQ(error_of(json::parse(R"({"repair": []})")), "reconstruction.repair: expected an object");
   EXPECT_EQ(error_of(json::parse("[]")), "reconstruction: expected an object");
-  EXPECT_NE(error_of(json::parse(R"({"base_surface": {"backend": "meshlab"}})")).find("unknown backend"), std::string::npos);
+  EXPECT_EQ(error_of(json::parse(R"({"base_surface": {"backend": "meshlab"}})")),
+            "reconstruction.base_surface.backend: unknown value \"meshlab\" (expected one of \"open3d\", \"cgal\")");
   const std::string range = error_of(json::parse(R"({"base_surface": {"depth": 30}})"));
   EXPECT_NE(range.find("reconstruction: "), std::string::npos);
   EXPECT_NE(range.find("depth"), std::string::npos);
