@@ -1,5 +1,6 @@
 #include "config/baselines_json.h"
 
+#include "config/object_io.h"
 #include "core/errors.h"
 
 #include <cmath>
@@ -69,15 +70,7 @@ class ObjectReader {
   std::vector<std::string> allowed_;
 };
 
-// Runs validate() and prefixes its message with the object's path.
-template <class P>
-void validated(const P& p, const std::string& path) {
-  try {
-    p.validate();
-  } catch (const InvalidInputError& e) {
-    throw InvalidInputError(path + ": " + e.what());
-  }
-}
+using detail::validated;  // validate() with the object's path in front of its message
 
 void read_normals(const ObjectReader& r, const std::string& key, baselines::NormalParams& p) {
   if (const auto* v = r.find(key)) p = normal_params_from_json(*v, r.key_path(key));

@@ -19,6 +19,7 @@ namespace {
 using detail::ObjectReader;
 using detail::ObjectWriter;
 using detail::section;
+using detail::validated;
 
 using nlohmann::json;
 
@@ -51,16 +52,6 @@ const std::vector<std::pair<std::string, pipeline::PerturbationStage>> kStage = 
     {"none", pipeline::PerturbationStage::None},
     {"before_edge_zone", pipeline::PerturbationStage::BeforeEdgeZone},
     {"before_edge_points", pipeline::PerturbationStage::BeforeEdgePoints}};
-
-// Re-throws a validate() error with the section path in front.
-template <class P>
-void validated(const P& p, const std::string& path) {
-  try {
-    p.validate();
-  } catch (const InvalidInputError& e) {
-    throw InvalidInputError(path + ": " + e.what());
-  }
-}
 
 // Every key of the consolidation section, once: read by ObjectReader, written by ObjectWriter.
 template <class IO>

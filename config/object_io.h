@@ -132,4 +132,14 @@ inline void section(ObjectWriter& parent, const std::string& key, Fn&& fn) {
   parent.value()[key] = std::move(w.value());
 }
 
+// Re-throws a validate() error with the section path in front.
+template <class P>
+inline void validated(const P& p, const std::string& path) {
+  try {
+    p.validate();
+  } catch (const InvalidInputError& e) {
+    throw InvalidInputError(path + ": " + e.what());
+  }
+}
+
 }  // namespace rfeps::config::detail

@@ -16,6 +16,7 @@ namespace {
 using detail::ObjectReader;
 using detail::ObjectWriter;
 using detail::section;
+using detail::validated;
 using nlohmann::json;
 
 const std::vector<std::pair<std::string, pipeline::PoissonBackend>> kBackend = {
@@ -60,11 +61,7 @@ pipeline::ReconstructionParams reconstruction_params_from_json(const json& j, co
   ObjectReader r(j, path);
   visit(r, p);
   r.finish();
-  try {
-    p.validate();
-  } catch (const InvalidInputError& e) {
-    throw InvalidInputError(path + ": " + e.what());
-  }
+  validated(p, path);
   return p;
 }
 

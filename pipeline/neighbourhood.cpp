@@ -2,8 +2,7 @@
 
 #include "core/errors.h"
 #include "core/spacing.h"
-
-#include <Eigen/Eigenvalues>
+#include "pipeline/pca_normals.h"
 
 #include <algorithm>
 #include <cmath>
@@ -25,27 +24,9 @@ void NeighbourhoodParams::validate() const {
 }
 
 double estimate_noise_sigma(const Points& P, const Neighbourhoods& nb) {
-  const std::size_t n = nb.size();
-  std::vector<double> lambda(n, -1.0);
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t k = nb.count(i);
-    if (k < 3) continue;
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (std::size_t e = nb.offset[i]; e < nb.offset[i + 1]; ++e) c += P.row(nb.index[e]).transpose();
-    c /= static_cast<double>(k);
-    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-    for (std::size_t e = nb.offset[i]; e < nb.offset[i + 1]; ++e) {
-      const Eigen::Vector3d d = P.row(nb.index[e]).transpose() - c;
-      C += d * d.transpose();
-    }
-    C /= static_cast<double>(k);
-    lambda[i] = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C, Eigen::EigenvaluesOnly).eigenvalues()(0);
-  }
-  std::vector<double> v;
-  v.reserve(n);
-  for (double l : lambda)
-    if (l >= 0) v.push_back(l);
+  std::vector<double> v = ball_plane_variance(P, nb);
+  // Balls of fewer than 3 points (NaN) and round-off values below 0 do not count.
+  v.erase(std::remove_if(v.begin(), v.end(), [](double l) { return !(l >= 0); }), v.end());
   if (v.empty()) return 0.0;
   auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
   std::nth_element(v.begin(), mid, v.end());

@@ -24,12 +24,15 @@ Points pca_normals(const Points& P, const Neighbourhoods& nb) {
 namespace {
 
 // PCA fit of every r-ball: normals (rows of N), residuals and, when `C` is non-null, the ball
-// centroids (rows of *C; the point itself for balls of fewer than 3 points).
-void fit_balls(const Points& P, const Neighbourhoods& nb, Points& N, std::vector<double>& residual, Points* C) {
+// centroids (rows of *C; the point itself for balls of fewer than 3 points); when `variance` is
+// non-null, the smallest eigenvalue of each ball's covariance (see ball_plane_variance).
+void fit_balls(const Points& P, const Neighbourhoods& nb, Points& N, std::vector<double>& residual, Points* C,
+               std::vector<double>* variance = nullptr) {
   const Eigen::Index n = P.rows();
   N.resize(n, 3);
   if (C) *C = P;
   residual.assign(static_cast<std::size_t>(n), 1.0);
+  if (variance) variance->assign(static_cast<std::size_t>(n), std::numeric_limits<double>::quiet_NaN());
 #pragma omp parallel for schedule(static)
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto s = static_cast<std::size_t>(i);
@@ -47,6 +50,12 @@ void fit_balls(const Points& P, const Neighbourhoods& nb, Points& N, std::vector
       const Eigen::Vector3d d = P.row(*j).transpose() - c;
       Cv.noalias() += d * d.transpose();
     }
+    // The variance by the iterative solver on the covariance itself: computeDirect's closed-form
+    // roots leave ~1e-20 of the trace where the exact smallest eigenvalue is 0 (a noise-free plane).
+    if (variance)
+      (*variance)[s] = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Cv / static_cast<double>(k),
+                                                                      Eigen::EigenvaluesOnly)
+                           .eigenvalues()(0);
     // Scale to O(1) so the direct (closed-form) eigen solver keeps its accuracy.
     const double tr = Cv.trace();
     if (!(tr > 0)) {
@@ -65,6 +74,7 @@ void fit_balls(const Points& P, const Neighbourhoods& nb, Points& N, std::vector
     }
     N.row(i) = v.normalized().transpose();
     residual[s] = std::max(0.0, es.eigenvalues()(0));  // Cv has unit trace
+
   }
 }
 
@@ -90,6 +100,13 @@ Points pca_normals(const Points& P, const Neighbourhoods& nb, std::vector<double
   Points N;
   fit_balls(P, nb, N, residual, nullptr);
   return N;
+}
+
+std::vector<double> ball_plane_variance(const Points& P, const Neighbourhoods& nb) {
+  Points N;
+  std::vector<double> residual, variance;
+  fit_balls(P, nb, N, residual, nullptr, &variance);
+  return variance;
 }
 
 Points sharp_pca_normals(const Points& P, const Neighbourhoods& nb) {
@@ -218,12 +235,27 @@ struct PatchEdge {
 };
 
 // PatchPropagation::SpanningTree: signs along a maximum spanning tree of |v| per component of the
-// patch graph (CSR `poff`/`padj`), grown from its largest patch (`patch_order`: by decreasing
-// size). Fills `components` with the patches of each component.
-std::vector<double> spanning_tree_signs(const std::vector<std::size_t>& poff,
-                                        const std::vector<std::pair<int, double>>& padj,
-                                        const std::vector<int>& patch_order, const std::vector<std::size_t>& patch_size,
+// patch graph (`edges`), grown from its largest patch (`patch_order`: by decreasing size). Fills
+// `components` with the patches of each component.
+std::vector<double> spanning_tree_signs(const std::vector<PatchEdge>& edges, const std::vector<int>& patch_order,
+                                        const std::vector<std::size_t>& patch_size,
                                         std::vector<std::vector<int>>& components) {
+  // Patch adjacency with the summed vote of each pair (CSR, both directions).
+  const std::size_t nparts = patch_size.size();
+  std::vector<std::size_t> poff(nparts + 1, 0);
+  for (const PatchEdge& e : edges) {
+    ++poff[static_cast<std::size_t>(e.a) + 1];
+    ++poff[static_cast<std::size_t>(e.b) + 1];
+  }
+  for (std::size_t k = 0; k < nparts; ++k) poff[k + 1] += poff[k];
+  std::vector<std::pair<int, double>> padj(poff[nparts]);
+  {
+    std::vector<std::size_t> fill(poff.begin(), poff.end() - 1);
+    for (const PatchEdge& e : edges) {
+      padj[fill[static_cast<std::size_t>(e.a)]++] = {e.b, e.v};
+      padj[fill[static_cast<std::size_t>(e.b)]++] = {e.a, e.v};
+    }
+  }
   const std::size_t np = patch_size.size();
   std::vector<double> sign(np, 0.0);
   std::vector<int> component(np, -1);
@@ -451,7 +483,7 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
     }
   std::stable_sort(votes.begin(), votes.end(),
                    [](const Vote& x, const Vote& y) { return x.a < y.a || (x.a == y.a && x.b < y.b); });
-  // Patch adjacency with the summed vote of the pair (CSR, both directions): the convexity sum
+  // Summed vote of each adjacent patch pair: the convexity sum
   // where the mean normals of the two sides' boundary points are more than crease_angle_deg
   // apart (as lines), the normal sum otherwise.
   std::vector<PatchEdge> edges;
@@ -472,20 +504,6 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
     edges.push_back({votes[k].a, votes[k].b, crease ? conv : dot});
     k = l;
   }
-  std::vector<std::size_t> poff(np + 1, 0);
-  for (const PatchEdge& e : edges) {
-    ++poff[static_cast<std::size_t>(e.a) + 1];
-    ++poff[static_cast<std::size_t>(e.b) + 1];
-  }
-  for (std::size_t k = 0; k < np; ++k) poff[k + 1] += poff[k];
-  std::vector<std::pair<int, double>> padj(poff[np]);
-  {
-    std::vector<std::size_t> fill(poff.begin(), poff.end() - 1);
-    for (const PatchEdge& e : edges) {
-      padj[fill[static_cast<std::size_t>(e.a)]++] = {e.b, e.v};
-      padj[fill[static_cast<std::size_t>(e.b)]++] = {e.a, e.v};
-    }
-  }
 
   // 3. Relative signs of the patches from the summed votes, per component of the patch graph
   // (spanning tree or agglomeration, see PatchPropagation); then the outward flip per component.
@@ -505,7 +523,7 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
   std::vector<std::vector<int>> components;
   const std::vector<double> sign =
       params.propagation == PatchPropagation::SpanningTree
-          ? spanning_tree_signs(poff, padj, patch_order, patch_size, components)
+          ? spanning_tree_signs(edges, patch_order, patch_size, components)
           : agglomerative_signs(edges, patch_order, patch_size, components);
   std::vector<double> flip(np, 1.0);
   for (const std::vector<int>& members : components) {

@@ -86,6 +86,12 @@ Points pca_normals(const Points& P, const Neighbourhoods& nb);
 /// covariance (0 for a perfect plane, 1/3 for isotropic scatter).
 Points pca_normals(const Points& P, const Neighbourhoods& nb, std::vector<double>& residual);
 
+/// Smallest eigenvalue of the covariance (sum over the neighbourhood divided by its size, about
+/// the centroid) of each neighbourhood: the variance across its PCA plane (as computed, so a
+/// planar ball may give a round-off value just below 0); NaN for neighbourhoods of fewer than 3
+/// points.
+std::vector<double> ball_plane_variance(const Points& P, const Neighbourhoods& nb);
+
 /// Feature-preserving ("sharp") normals: each point takes the PCA normal of the best-fitting
 /// neighbourhood that contains it, i.e. of the r-ball of the neighbour j in Neigh(p_i) (itself
 /// included) with the smallest residual (ties: lowest index). Near a sharp edge, some neighbour's

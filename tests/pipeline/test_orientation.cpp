@@ -79,7 +79,9 @@ TEST_P(OrientationOnShape, FewInwardAtHalfPercentNoise) {
   const test::OrientationBreakdown b = step1_breakdown(c, NormalOrientation::Patches);
   report(std::string(GetParam()) + " 0.5% noise", b);
   EXPECT_LT(b.inward_fraction(), 0.01);
-  if (std::string(GetParam()).rfind("wedge", 0) != 0) EXPECT_LE(b.inward_fraction(), 0.001);
+  if (std::string(GetParam()).rfind("wedge", 0) != 0) {
+    EXPECT_LE(b.inward_fraction(), 0.001);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(BuiltIn, OrientationOnShape,
