@@ -30,7 +30,9 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// 2: step 1 with feature-preserving neighbourhoods (denoise.filter_angle_deg 30, filter_source
 /// denoised) and xi 0.01 with 30 L-BFGS iterations.
 /// 3: step 1 orients with Patches (min_support 3, agglomerative patch signs) instead of MST.
-inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-3";
+/// 4: the noise-adaptive radius (neighbourhood.noisy_radius 3) and step 1's offsets capped at 6
+/// estimated noise sigmas (denoise.max_offset_noise 6).
+inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-4";
 /// The executor version recorded for case `c`: kExecutorVersion, plus "/" and
 /// kRfepsConsolidationVersion when `c` consolidates with rfeps.
 std::string case_executor_version(const batch::Case& c);

@@ -71,6 +71,8 @@ Command add_consolidate_command(CLI::App& app) {
             s["edge_zone_points"] = r.edge_zone_points;
             s["edge_points"] = r.edge_points;
             s["edge_points_dropped"] = r.edge_points_dropped;
+            s["edge_points_filled"] = r.edge_points_filled;
+            s["offsets_capped"] = r.offsets_capped;
             s["thin_rejected"] = r.thin_rejected;
             s["fallback_neighbourhoods"] = r.fallback_neighbourhoods;
             s["components"] = r.components;

@@ -42,6 +42,8 @@ ConsolidationStage run_consolidation(const PointCloud& input, const config::Pipe
                {"thin_rejected", r.thin_rejected}, {"edge_points", r.edge_points},
                {"delta", r.delta}, {"radius", r.radius}, {"components", r.components}};
     if (r.noise_sigma >= 0) st.info["noise_sigma"] = r.noise_sigma;
+    if (cfg.consolidation.denoise.max_offset_noise > 0) st.info["offsets_capped"] = r.offsets_capped;
+    if (cfg.consolidation.edge_points.fill_gap_length > 0) st.info["edge_points_filled"] = r.edge_points_filled;
   } else {
     // The paper gives every method the same information: positions only. Input normals (the
     // exact sample normals of synthetic runs) are dropped; methods that need normals get PCA +

@@ -81,6 +81,7 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
     });
     s.boolean("sharp_normals", p.denoise.sharp_normals);
     s.number("filter_angle_deg", p.denoise.filter_angle_deg);
+    s.number("max_offset_noise", p.denoise.max_offset_noise);
     s.enumeration("filter_source", p.denoise.filter_source, kFilterSource);
     s.integer("filter_first_iterations", p.denoise.filter_first_iterations);
     s.integer("max_iterations", p.denoise.max_iterations);
@@ -124,6 +125,9 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
     s.number("max_shift", p.edge_points.max_shift);
     s.integer("min_other_side", p.edge_points.min_other_side);
     s.number("other_side_angle_deg", p.edge_points.other_side_angle_deg);
+    s.number("fill_gap_length", p.edge_points.fill_gap_length);
+    s.number("fill_spacing", p.edge_points.fill_spacing);
+    s.number("fill_angle_deg", p.edge_points.fill_angle_deg);
   });
   section(r, "perturbation", [&](IO& s) {
     s.enumeration("stage", p.perturbation.stage, kStage);

@@ -62,8 +62,11 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   DenoiseResult d;
   {
     ScopedTimer t(T.t1);
-    d = denoise(P, nbr.nb, nbr.delta, params.denoise, input_normals);
+    d = denoise(P, nbr.nb, nbr.delta, params.denoise, input_normals, nbr.noise_sigma,
+                nbr.base_nb.size() > 0 ? &nbr.base_nb : nullptr);
   }
+  if (res.noise_sigma < 0 && d.noise_sigma >= 0) res.noise_sigma = d.noise_sigma * sim.scale;
+  res.offsets_capped = d.offsets_capped;
   res.components = d.components;
   res.denoise_iterations = d.iterations;
   res.step1_normals = d.N;
@@ -109,9 +112,11 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   {
     ScopedTimer t(T.t5);
     ep = generate_edge_points(rp.P, nr.N, nbr.nb, ez.in_zone, nbr.delta, params.edge_points);
+    fill_edge_gaps(ep, rp.P, nr.N, nbr.nb, nbr.delta, nbr.r, params.edge_points);
   }
   res.edge_points = static_cast<std::size_t>(ep.P.rows());
   res.edge_points_dropped = ep.dropped;
+  res.edge_points_filled = ep.filled;
 
   const Eigen::Index n = P.rows(), m = ep.P.rows();
   if (!order.empty()) {  // back to the input order; edge points ordered by their source's input row

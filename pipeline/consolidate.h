@@ -63,14 +63,17 @@ struct ConsolidationResult {
   double delta_normalized = 0;  ///< average spacing in the paper's frame
   double radius = 0;            ///< r-ball radius in the input frame
   /// Estimated noise sigma in the input frame (estimate_noise_sigma) when the noise-adaptive
-  /// radius is on (neighbourhood.noisy_radius > 0), else -1.
+  /// radius (neighbourhood.noisy_radius > 0) or the offset cap (denoise.max_offset_noise > 0) is
+  /// on, else -1.
   double noise_sigma = -1;
+  std::size_t offsets_capped = 0;  ///< step-1 offsets shortened by denoise.max_offset_noise
   ConsolidationTimes times;
   std::size_t input_points = 0;
   std::size_t edge_zone_points = 0;   ///< step 2, label 1
   std::size_t thin_rejected = 0;      ///< step 2, situation 3
   std::size_t edge_points = 0;        ///< step 5, label 2 (added)
   std::size_t edge_points_dropped = 0;
+  std::size_t edge_points_filled = 0;  ///< of edge_points, inserted by the gap filling
   std::size_t fallback_neighbourhoods = 0;  ///< points with the kNN fallback
   int components = 0;                 ///< components of the neighbourhood graph (orientation)
   int denoise_iterations = 0;

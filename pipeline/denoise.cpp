@@ -25,6 +25,8 @@ void DenoiseParams::validate() const {
   if (memory < 1) throw InvalidInputError("denoise.memory must be >= 1");
   if (!(filter_angle_deg >= 0 && filter_angle_deg < 90))
     throw InvalidInputError("denoise.filter_angle_deg must be in [0, 90)");
+  if (!(max_offset_noise >= 0) || !std::isfinite(max_offset_noise))
+    throw InvalidInputError("denoise.max_offset_noise must be finite and >= 0");
   try {
     patch_orientation.validate();
   } catch (const InvalidInputError& e) {
@@ -199,7 +201,7 @@ detail::LbfgsOutcome minimize(DenoiseObjective& obj, Eigen::VectorXd& x, const D
 }  // namespace
 
 DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, const DenoiseParams& params,
-                      const Points& input_normals) {
+                      const Points& input_normals, double noise_sigma, const Neighbourhoods* orientation_nb) {
   params.validate();
   if (nb.size() != static_cast<std::size_t>(P.rows()))
     throw InvalidInputError("denoise: the neighbourhoods do not match the points");
@@ -212,7 +214,7 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
     orient_normals_like(input_normals, N);
     res.components = 0;
   } else if (!patches) {
-    res.components = orient_normals_mst(P, nb, N);
+    res.components = orient_normals_mst(P, orientation_nb ? *orientation_nb : nb, N);
   }
   // (eq:denoise_init is even in each n_i: the Patches orientation is applied afterwards, to the
   // less noisy denoised points.)
@@ -255,16 +257,45 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
     // Orients the optimized normals like the oriented sharp normals of the denoised points; those
     // replace them with sharp_normals. The offsets follow their normal's sign.
     const Points decoded = res.N;
-    PatchOrientationResult po = orient_normals_patches(res.P, nb, res.N, params.patch_orientation);
+    PatchOrientationResult po =
+        orient_normals_patches(res.P, orientation_nb ? *orientation_nb : nb, res.N, params.patch_orientation);
     res.components = po.components;
     for (Eigen::Index i = 0; i < P.rows(); ++i)
       if (res.N.row(i).dot(decoded.row(i)) < 0) x(3 * i) = -x(3 * i);
-    if (params.sharp_normals) res.N = std::move(po.reference);
+    if (params.sharp_normals) {
+      if (orientation_nb) {  // the sharp normals of nb, oriented like those of the orientation's balls
+        Points S = sharp_pca_normals(res.P, nb);
+        orient_normals_like(po.reference, S);
+        res.N = std::move(S);
+      } else {
+        res.N = std::move(po.reference);
+      }
+    }
   } else {
     // A line-search step in (u, v) may land on -n_i: keep the orientation of the initial
     // (consistently oriented) normals.
     orient_normals_like(N, res.N);
     if (params.sharp_normals) {
+      Points S = sharp_pca_normals(res.P, nb);
+      orient_normals_like(res.N, S);
+      res.N = std::move(S);
+    }
+  }
+  if (params.max_offset_noise > 0) {
+    // max_offset_noise (our deviation): no point moves farther than the noise could have moved it.
+    // Applied after the orientation, which works on the uncapped denoised points (measured: on the
+    // clean 50K wedge150 capping first leaves 0.54 of the normals agreeing in sign with the GT's,
+    // 0.96 without the cap).
+    res.noise_sigma = noise_sigma >= 0 ? noise_sigma : estimate_noise_sigma(P, nb);
+    const double cap = params.max_offset_noise * res.noise_sigma / delta;  // x holds eps / delta
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      double& e = x(3 * i);
+      if (!(std::abs(e) > cap)) continue;
+      res.P.row(i) = P.row(i) + (res.P.row(i) - P.row(i)) * (cap / std::abs(e));
+      e = std::copysign(cap, e);
+      ++res.offsets_capped;
+    }
+    if (res.offsets_capped > 0 && params.sharp_normals) {
       Points S = sharp_pca_normals(res.P, nb);
       orient_normals_like(res.N, S);
       res.N = std::move(S);

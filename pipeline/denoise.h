@@ -107,6 +107,22 @@ struct DenoiseParams {
   /// saves a third of step 1 but costs EF1 at 0.5% noise (0.373 vs 0.393) and F1 at 1% (0.429 vs
   /// 0.461); clean and 0.25% are unchanged.
   int filter_first_iterations = 0;
+  /// Offsets bounded by the noise (our deviation; 0 = off, the paper; default 6 since
+  /// rfeps-consolidation-4): after the optimization and the orientation, each |eps_i| is capped at
+  /// max_offset_noise x sigma, sigma the noise estimated on the input's r-balls
+  /// (estimate_noise_sigma), and the sharp normals are re-fitted to the capped points. On a clean
+  /// input sigma ~ 0 and no point moves, where the optimization otherwise moves the points within r
+  /// of an edge off their face (clean 50K cube: 0.04 delta on average, 0.18 delta at the 95th
+  /// percentile, within 0.5 delta of an edge). Measured (consolidation_figures, 50K, seed 7,
+  /// clean), generated edge points within 0.1 delta of the GT curves, off -> 6: cube 0.911 ->
+  /// 0.976, block 0.885 -> 0.901, L-bracket 0.882 -> 0.919, cylinder 0.970 -> 0.989, wedge60 0.869
+  /// -> 0.897, wedge120 0.815 -> 0.861; mean squared distance of the consolidated clean cube to the
+  /// surface 3.1e-8 -> 4.6e-9. From 0.25% noise on the estimate is >= 0.3 delta and the cap (>= 1.8
+  /// delta) did not bind on cube, block or wedge60 at 0.25-1% (identical figures). End to end
+  /// (14 models of builtin_and_cgal4, clean, with noisy_radius 3; results/defaults4_study_builtin_cgal4/):
+  /// EF1 0.703 -> 0.711, F1 0.850 -> 0.847, CD x1e4 0.116 -> 0.210 (rotor 0.33 -> 1.44, wedge150
+  /// 0.23 -> 0.45: the two models whose step-1 orientation fails either way).
+  double max_offset_noise = 6.0;
   /// L-BFGS iteration cap (0 = no optimization: PCA normals only). The paper gives no count.
   /// Measured on the 50K cube/block at 0.5% noise (default scaling): 10 iterations give a lower
   /// mean squared distance to the surface than 40 (3.83e-5 vs 4.16e-5 on the cube, 2.99e-5 vs
@@ -117,8 +133,8 @@ struct DenoiseParams {
   double relative_tolerance = 1e-5;
   /// L-BFGS memory (number of correction pairs).
   int memory = 6;
-  /// Throws InvalidInputError on xi < 0, negative iteration counts, memory < 1, tolerance < 0 or
-  /// filter_angle_deg outside [0, 90).
+  /// Throws InvalidInputError on xi < 0, negative iteration counts, memory < 1, tolerance < 0,
+  /// filter_angle_deg outside [0, 90) or a negative or non-finite max_offset_noise.
   void validate() const;
 };
 
@@ -126,6 +142,8 @@ struct DenoiseResult {
   Points P;                  ///< #P by 3 denoised positions p'_i = p_i + eps_i n_i
   Points N;                  ///< #P by 3 unit normals n_i
   std::vector<double> eps;   ///< offsets eps_i along n_i (input length unit)
+  double noise_sigma = -1;   ///< the noise estimate of max_offset_noise (input length unit), else -1
+  std::size_t offsets_capped = 0;  ///< offsets shortened by max_offset_noise
   int components = 0;        ///< connected components of the neighbourhood graph (orientation)
   int iterations = 0;        ///< L-BFGS iterations
   double objective_initial = 0;  ///< value of the chosen form of eq:denoise_init at eps=0, PCA normals
@@ -164,8 +182,15 @@ class DenoiseObjective {
 
 /// Runs step 1 on `P` (#P by 3). `input_normals` (#P by 3 or empty) is used only when
 /// params.orientation == InputNormals. Throws InvalidInputError on invalid parameters, a size
-/// mismatch, or InputNormals without input normals.
+/// mismatch, or InputNormals without input normals. `noise_sigma` (input length unit) is the
+/// noise estimate of max_offset_noise; < 0 estimates it from P and nb. `orientation_nb` (or
+/// null: nb) are the neighbourhoods of the Mst or Patches orientation: consolidate() passes the
+/// r-balls of 2 delta when the noise-adaptive radius switched nb to 3 delta (our deviation: with
+/// 3 delta, balls reach across walls ~5 delta thick and one side comes out inward; measured on a
+/// plate 4.8 delta thick at 0.5% noise, 20K points: inward fraction 0.458 with the 3-delta balls,
+/// see Orientation.PatchesKeepTheTwoSidesOfAThinPlateApart).
 DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, const DenoiseParams& params,
-                      const Points& input_normals = Points());
+                      const Points& input_normals = Points(), double noise_sigma = -1,
+                      const Neighbourhoods* orientation_nb = nullptr);
 
 }  // namespace rfeps::pipeline

@@ -1,10 +1,14 @@
 #include "pipeline/edge_points.h"
 
 #include "core/errors.h"
+#include "core/knn.h"
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace rfeps::pipeline {
 
@@ -15,6 +19,12 @@ void EdgePointsParams::validate() const {
   if (!(other_side_angle_deg > 0 && other_side_angle_deg < 180))
     throw InvalidInputError("edge_points.other_side_angle_deg must be in (0,180)");
   if (!(truncation > 0 && truncation < 1)) throw InvalidInputError("edge_points.truncation must be in (0,1)");
+  if (!(fill_gap_length >= 0) || !std::isfinite(fill_gap_length))
+    throw InvalidInputError("edge_points.fill_gap_length must be finite and >= 0 (units of delta; 0 = off)");
+  if (!(fill_spacing > 0) || !std::isfinite(fill_spacing))
+    throw InvalidInputError("edge_points.fill_spacing must be finite and > 0");
+  if (!(fill_angle_deg > 0 && fill_angle_deg < 90))
+    throw InvalidInputError("edge_points.fill_angle_deg must be in (0,90)");
 }
 
 namespace {
@@ -140,6 +150,134 @@ EdgePointsResult generate_edge_points(const Points& P, const Points& N, const Ne
   }
   res.dropped = src.size() - kept;
   return res;
+}
+
+void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, const Neighbourhoods& nb, double delta,
+                    double r, const EdgePointsParams& params) {
+  params.validate();
+  ep.filled = 0;
+  if (!(params.fill_gap_length > 0)) return;
+  const Eigen::Index m = ep.P.rows();
+  if (m < 2) return;
+  if (ep.source.size() != static_cast<std::size_t>(m) || N.rows() != P.rows() ||
+      nb.size() != static_cast<std::size_t>(P.rows()))
+    throw InvalidInputError("fill_edge_gaps: edge points, sources, normals and neighbourhoods differ in size");
+  // 1. Line directions.
+  std::vector<Eigen::Vector3d> dir(static_cast<std::size_t>(m), Eigen::Vector3d::Zero());
+  std::vector<char> line(static_cast<std::size_t>(m), 0);
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index t = 0; t < m; ++t) {
+    const auto i = static_cast<std::size_t>(ep.source[static_cast<std::size_t>(t)]);
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    for (const int* j = nb.begin(i); j != nb.end(i); ++j) {
+      const Eigen::Vector3d nj = N.row(*j).transpose();
+      A.noalias() += nj * nj.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(A);
+    if (es.eigenvalues()(0) <= 0.1 * es.eigenvalues()(1) && es.eigenvalues()(1) > 0) {
+      line[static_cast<std::size_t>(t)] = 1;
+      dir[static_cast<std::size_t>(t)] = es.eigenvectors().col(0);
+    }
+  }
+  // 2. Nearest linked edge point ahead and behind each line point.
+  const KdTree etree(ep.P);
+  const double L = params.fill_gap_length * delta, lateral = delta;
+  const double cos_a = std::cos(params.fill_angle_deg * 3.14159265358979323846 / 180.0);
+  std::vector<std::pair<int, int>> link(2 * static_cast<std::size_t>(m), {-1, -1});
+#pragma omp parallel
+  {
+    std::vector<int> idx;
+    std::vector<double> d2;
+#pragma omp for schedule(static)
+    for (Eigen::Index t = 0; t < m; ++t) {
+      const auto ut = static_cast<std::size_t>(t);
+      if (!line[ut]) continue;
+      const Eigen::Vector3d zt = ep.P.row(t).transpose();
+      const Eigen::Vector3d& dt = dir[ut];
+      etree.radius(zt, L, idx, d2);
+      int best[2] = {-1, -1};
+      double best_d[2] = {0, 0};
+      for (std::size_t q = 0; q < idx.size(); ++q) {
+        const int f = idx[q];
+        const auto uf = static_cast<std::size_t>(f);
+        if (f == t) continue;
+        const Eigen::Vector3d s = ep.P.row(f).transpose() - zt;
+        const double D = std::sqrt(d2[q]);
+        if (!(D > 0)) continue;
+        const double along = s.dot(dt);
+        if (std::abs(along) < cos_a * D) continue;
+        // A point without a line direction (a corner, where three faces pull it) is a possible end.
+        if (line[uf] && (std::abs(s.dot(dir[uf])) < cos_a * D || std::abs(dt.dot(dir[uf])) < cos_a)) continue;
+        if ((s - along * dt).norm() > lateral) continue;
+        const int side = along > 0 ? 0 : 1;
+        if (best[side] < 0 || D < best_d[side]) {  // idx is sorted by distance: first wins ties
+          best[side] = f;
+          best_d[side] = D;
+        }
+      }
+      for (int side = 0; side < 2; ++side)
+        if (best[side] >= 0 && best_d[side] > 2 * params.fill_spacing * delta)
+          link[2 * ut + static_cast<std::size_t>(side)] = {std::min<int>(static_cast<int>(t), best[side]),
+                                                           std::max<int>(static_cast<int>(t), best[side])};
+    }
+  }
+  std::vector<std::pair<int, int>> pairs;
+  for (const auto& l : link)
+    if (l.first >= 0) pairs.push_back(l);
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  // 3. Hermite fill, checked against the surface samples.
+  const KdTree ptree(P);
+  std::vector<std::vector<Eigen::Vector3d>> added(pairs.size());
+#pragma omp parallel
+  {
+    std::vector<int> idx;
+    std::vector<double> d2;
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const int a = pairs[k].first, b = pairs[k].second;
+      const Eigen::Vector3d za = ep.P.row(a).transpose(), zb = ep.P.row(b).transpose();
+      const Eigen::Vector3d s = zb - za;
+      const double D = s.norm();
+      // (An end without a line direction gets the chord's: the curve is then straight at that end.)
+      Eigen::Vector3d ta = line[static_cast<std::size_t>(a)] ? dir[static_cast<std::size_t>(a)] : s / D;
+      Eigen::Vector3d tb = line[static_cast<std::size_t>(b)] ? dir[static_cast<std::size_t>(b)] : s / D;
+      if (ta.dot(s) < 0) ta = -ta;
+      if (tb.dot(s) < 0) tb = -tb;
+      // (1e-9: a gap of exactly c spacings gets c - 1 points despite round-off)
+      const int count = static_cast<int>(std::ceil(D / (params.fill_spacing * delta) - 1e-9)) - 1;
+      std::vector<Eigen::Vector3d> pts;
+      bool ok = true;
+      for (int c = 1; c <= count && ok; ++c) {
+        const double u = static_cast<double>(c) / (count + 1), u2 = u * u, u3 = u2 * u;
+        const Eigen::Vector3d x = (2 * u3 - 3 * u2 + 1) * za + (u3 - 2 * u2 + u) * D * ta +
+                                  (-2 * u3 + 3 * u2) * zb + (u3 - u2) * D * tb;
+        if (ptree.knn(x, 1, idx, d2) < 1 || d2[0] > r * r) ok = false;
+        pts.push_back(x);
+      }
+      if (ok) added[k] = std::move(pts);
+    }
+  }
+  std::size_t total = 0;
+  for (const auto& v : added) total += v.size();
+  if (total == 0) return;
+  Points NP(m + static_cast<Eigen::Index>(total), 3), NN(m + static_cast<Eigen::Index>(total), 3);
+  NP.topRows(m) = ep.P;
+  NN.topRows(m) = ep.N;
+  Eigen::Index o = m;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const int a = pairs[k].first, b = pairs[k].second;
+    const std::size_t cnt = added[k].size();
+    for (std::size_t c = 0; c < cnt; ++c, ++o) {
+      const int end = 2 * (c + 1) <= cnt ? a : b;  // the nearer end
+      NP.row(o) = added[k][c].transpose();
+      NN.row(o) = ep.N.row(end);
+      ep.source.push_back(ep.source[static_cast<std::size_t>(end)]);
+    }
+  }
+  ep.P = std::move(NP);
+  ep.N = std::move(NN);
+  ep.filled = total;
 }
 
 }  // namespace rfeps::pipeline

@@ -53,8 +53,25 @@ struct EdgePointsParams {
   /// need not be near an edge (step 2 also admits points up to ~r from an edge).
   int min_other_side = 1;
   double other_side_angle_deg = 30.0;  ///< angle defining "another face" for min_other_side
-  /// Throws InvalidInputError on mu <= 0, max_shift < 0, min_other_side < 0, an angle outside (0,180)
-  /// or a truncation outside (0,1).
+  /// Gap filling (our deviation; 0 = off, the paper): where two generated edge points lie on one
+  /// feature line (see fill_edge_gaps) farther apart than 2 fill_spacing but at most this far
+  /// (units of delta), points are inserted between them along the cubic Hermite curve of the two
+  /// line directions, fill_spacing apart. Step 2 finds no edge zone where the random sampling
+  /// leaves a stretch of an edge with only a few points, all of which carry one face's normal.
+  /// Measured (consolidation_figures / edge_diagnostics, clean, 50K points, seed 7, defaults of
+  /// rfeps-consolidation-4), off -> 10: largest gap along the GT edges cube 6.55 -> 2.00 delta
+  /// (gaps > 3 delta 24 -> 0), block 5.22 -> 5.08 (63 -> 3), L-bracket 5.16 -> 3.97; generated
+  /// points within 0.1 delta of the GT curves cube 0.976 -> 0.972, block 0.901 -> 0.895 (of the
+  /// inserted ones 0.925 and 0.839). End to end (14 models of builtin_and_cgal4, RFEPS + RPD,
+  /// results/defaults4_study_builtin_cgal4/, adaptive_cap vs adaptive_cap_fill), means: clean EF1
+  /// 0.711 -> 0.714, F1 0.847 -> 0.848, CD x1e4 0.210 -> 0.365 (rotor 1.44 -> 3.05, wedge150 0.45
+  /// -> 1.02); 0.5% EF1 0.535 -> 0.541; 1% level. So it stays off by default.
+  double fill_gap_length = 0.0;
+  double fill_spacing = 1.0;     ///< spacing of the inserted points, units of delta
+  double fill_angle_deg = 10.0;  ///< tolerance of the line-direction tests of fill_edge_gaps
+  /// Throws InvalidInputError on mu <= 0, max_shift < 0, min_other_side < 0, an angle outside (0,180),
+  /// a truncation outside (0,1), a negative or non-finite fill_gap_length,
+  /// fill_spacing <= 0 or fill_angle_deg outside (0,90).
   void validate() const;
 };
 
@@ -63,6 +80,7 @@ struct EdgePointsResult {
   Points N;                 ///< #E by 3 normals (those of their source points)
   std::vector<int> source;  ///< index of the source edge-zone point of each
   std::size_t dropped = 0;  ///< removed by max_shift or min_other_side
+  std::size_t filled = 0;   ///< inserted by fill_edge_gaps (included in P)
 };
 
 /// Closed-form solution of equa:6 for one point: `p` the source, `Pj`/`Nj` neighbour positions and
@@ -79,5 +97,19 @@ Eigen::Vector3d solve_edge_point_truncated(const Eigen::Vector3d& p, const std::
 EdgePointsResult generate_edge_points(const Points& P, const Points& N, const Neighbourhoods& nb,
                                       const std::vector<std::uint8_t>& in_zone, double delta,
                                       const EdgePointsParams& params);
+
+/// Gap filling (EdgePointsParams::fill_gap_length > 0), applied to the result of
+/// generate_edge_points in place. Each edge point gets the line direction of its source's
+/// neighbourhood: the eigenvector of the smallest eigenvalue l0 of sum_j n_j n_j^T, kept when
+/// l0 <= 0.1 l1 (two distinct normal groups, not a corner or a plane). Each such point links to
+/// its nearest edge point ahead and behind along that direction among those within
+/// fill_gap_length x delta whose direction agrees with its own and with the segment joining them
+/// within fill_angle_deg and that lie within delta of its line. Linked pairs farther apart than 2
+/// fill_spacing x delta are filled, fill_spacing x delta apart, along the Hermite curve (straight
+/// lines stay straight), unless an inserted point would lie farther than r (the ball radius,
+/// `r`) from every point of `P`: a gap across a groove or a hole is not an edge. Inserted points
+/// take the normal and source of the nearer end. Output order independent of the threads.
+void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, const Neighbourhoods& nb, double delta,
+                    double r, const EdgePointsParams& params);
 
 }  // namespace rfeps::pipeline

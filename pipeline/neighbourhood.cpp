@@ -46,6 +46,7 @@ NeighbourhoodResult build_neighbourhoods(const Points& P, const NeighbourhoodPar
     if (res.noise_sigma > params.noise_threshold * res.delta && params.noisy_radius != params.radius) {
       res.radius = params.noisy_radius;
       res.r = params.noisy_radius * res.delta;
+      res.base_nb = std::move(res.nb);
       res.nb = tree.radius_all(res.r, /*include_self=*/true);
     }
   }

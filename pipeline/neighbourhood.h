@@ -17,12 +17,17 @@ struct NeighbourhoodParams {
   /// `min_points` nearest points instead (kNN fallback for sparse spots; not in the paper,
   /// which is silent about nearly empty balls). 0 disables the fallback.
   int min_points = 6;
-  /// Noise-adaptive radius (our addition; 0 = off, the paper's fixed r): when > 0, the noise is
-  /// estimated first on the r-balls of `radius` (estimate_noise_sigma) and, when it exceeds
-  /// noise_threshold x delta, every neighbourhood uses this radius (units of delta) instead.
-  /// Measured with a fixed r = 3 delta against 2 (results/radius_builtin_cgal4/): much better at
-  /// 0.5% and 1% noise, worse on clean and 0.25% input; see configs/noisy_scans.json.
-  double noisy_radius = 0.0;
+  /// Noise-adaptive radius (our deviation; 0 = off, the paper's fixed r, configs/fixed_radius.json):
+  /// when > 0, the noise is estimated first on the r-balls of `radius` (estimate_noise_sigma) and,
+  /// when it exceeds noise_threshold x delta, every neighbourhood uses this radius (units of
+  /// delta) instead. Default 3 since rfeps-consolidation-4. Measured with a fixed r = 3 delta
+  /// against 2 (results/radius_builtin_cgal4/, 13 models without the sphere, 50K, seed 1, RFEPS +
+  /// RPD, means): at 0.5% noise F1 0.672 -> 0.733, NC 0.871 -> 0.930, EF1 0.214 -> 0.500; at 1% F1
+  /// 0.431 -> 0.572, EF1 0.058 -> 0.157; worse on clean and 0.25% input (F1 0.844 -> 0.804 and
+  /// 0.793 -> 0.759), where the adaptive switch keeps 2 delta: on all 56 cases of the 14 models it
+  /// gave the metrics of r = 2 delta at 0 and 0.25% and of r = 3 delta at 0.5% and 1%. The cost is
+  /// about 3x the consolidation time on noisy input.
+  double noisy_radius = 3.0;
   /// Noise level (estimated sigma over delta) above which noisy_radius applies. Measured at 50K
   /// points (seed 1), estimated sigma / delta: clean <= 0.010; 0.25% noise 0.30 (cube), 0.31
   /// (block), 0.37 (wedge120, rotor), 0.38 (fandisk), 0.39 (part); 0.5% 0.46 (cube), 0.47
@@ -43,6 +48,9 @@ struct NeighbourhoodResult {
   std::size_t fallback_count = 0;  ///< points that got the kNN fallback
   double radius = 0;    ///< the radius used, in units of delta (params.radius or noisy_radius)
   double noise_sigma = -1;  ///< estimated noise (length unit of P) when noisy_radius > 0, else -1
+  /// When noisy_radius replaced `radius`: the r-balls of `radius` (without the kNN fallback),
+  /// which step 1's orientation keeps using (see denoise()); else empty.
+  Neighbourhoods base_nb;
 };
 
 /// Noise estimate of a sampled surface: the square root of the median, over the points, of the

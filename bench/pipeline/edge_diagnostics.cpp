@@ -107,7 +107,8 @@ int main(int argc, char** argv) {
       sim.apply(P);
       const NeighbourhoodResult nbr = build_neighbourhoods(P, params.neighbourhood);
       const auto& nb = nbr.nb;
-      const DenoiseResult d = denoise(P, nb, nbr.delta, params.denoise);
+      const DenoiseResult d = denoise(P, nb, nbr.delta, params.denoise, Points(), nbr.noise_sigma,
+                                      nbr.base_nb.size() > 0 ? &nbr.base_nb : nullptr);
       const EdgeZoneResult ez = edge_zone(d.P, d.N, nb, params.edge_zone);
       NormalRegularizationResult nr = regularize_normals(d.P, d.N, nb, ez.in_zone, params.normal_regularization);
       const RefinePointsResult rp = refine_points(d.P, nr.N, nb, nbr.delta, ez.in_zone, params.refine_points);
@@ -118,7 +119,8 @@ int main(int argc, char** argv) {
         for (Eigen::Index i = 0; i < Sn.rows(); ++i)
           if (!ez.in_zone[static_cast<std::size_t>(i)]) N5.row(i) = Sn.row(i);
       }
-      const EdgePointsResult ep = generate_edge_points(rp.P, N5, nb, ez.in_zone, nbr.delta, params.edge_points);
+      EdgePointsResult ep = generate_edge_points(rp.P, N5, nb, ez.in_zone, nbr.delta, params.edge_points);
+      fill_edge_gaps(ep, rp.P, N5, nb, nbr.delta, nbr.r, params.edge_points);
       // Back to the GT frame.
       auto back = [&](Points X) {
         sim.invert(X);
@@ -205,6 +207,18 @@ int main(int argc, char** argv) {
           std::printf("  corner dist [%g,%g) d: %zu edge pts, in.1d %.3f, median %.3f, p95 %.3f\n", cb[b], cb[b + 1], cnt,
                       cnt ? double(good) / cnt : 0.0, quantile(dd, 0.5), quantile(dd, 0.95));
         }
+        {  // the points inserted by fill_edge_gaps (the last ep.filled rows)
+          std::size_t good = 0;
+          std::vector<double> dd;
+          for (Eigen::Index t = E.rows() - static_cast<Eigen::Index>(ep.filled); t < E.rows(); ++t) {
+            const double de = test::distance_to_edges(S, E.row(t).transpose()) / delta;
+            good += de <= 0.1;
+            dd.push_back(de);
+          }
+          std::printf("  filled: %zu edge pts, in.1d %.3f, median %.3f, p95 %.3f\n", ep.filled,
+                      ep.filled ? double(good) / static_cast<double>(ep.filled) : 0.0, quantile(dd, 0.5),
+                      quantile(dd, 0.95));
+        }
         const double tb[] = {0, 0.5, 1, 1.5, 2, 1e9};
         for (int b = 0; b < 5; ++b) {
           std::size_t cnt = 0, good = 0;
@@ -219,6 +233,48 @@ int main(int argc, char** argv) {
           }
           std::printf("  source edge dist [%g,%g) d: %zu edge pts, in.1d %.3f, median %.3f, p95 %.3f\n", tb[b], tb[b + 1],
                       cnt, cnt ? double(good) / cnt : 0.0, quantile(dd, 0.5), quantile(dd, 0.95));
+        }
+      }
+      // E. Inaccurate edge points whose source is within 2 delta of a corner (the first 8):
+      // how many of their neighbours carry a normal of no face they lie on (> 10 degrees off),
+      // and the plane residuals of the neighbours at the corner.
+      {
+        int shown = 0;
+        for (Eigen::Index t = 0; t < E.rows() && shown < 8; ++t) {
+          const int i = ep.source[t];
+          const Eigen::Vector3d src = ss.cloud.P.row(i).transpose(), z = E.row(t).transpose();
+          if (distance_to_corners(S, src) >= 2 * delta) continue;
+          const double de = test::distance_to_edges(S, z) / delta;
+          if (de <= 0.1) continue;
+          ++shown;
+          Eigen::Vector3d corner = src;
+          double bc = 1e300;
+          for (const auto& e : S.edges)
+            for (const Eigen::Vector3d& q : {e.a, e.b})
+              if ((q - src).norm() < bc) {
+                bc = (q - src).norm();
+                corner = q;
+              }
+          int wrong = 0, wrong_zone = 0, zone_n = 0;
+          double max_res = 0, max_res_ok = 0;
+          for (const int* j = nb.begin(i); j != nb.end(i); ++j) {
+            const Eigen::Vector3d pj = P4.row(*j).transpose(), nj = N5.row(*j).transpose();
+            double a, pd;
+            claimed_face(S, pl, ss.cloud.P.row(*j).transpose(), nj, 0.05 * delta, a, pd);
+            const double rc = std::abs((corner - pj).dot(nj)) / delta;
+            zone_n += ez.in_zone[*j];
+            if (a > 10) {
+              ++wrong;
+              wrong_zone += ez.in_zone[*j];
+              max_res = std::max(max_res, rc);
+            } else {
+              max_res_ok = std::max(max_res_ok, rc);
+            }
+          }
+          std::printf("  bad corner pt: src %.2f d from corner, z %.2f d from corner, %.3f d from edges; ball %zu (%d zone), "
+                      "%d wrong normals (%d zone), residual at corner: wrong max %.2f d, right max %.3f d\n",
+                      bc / delta, (z - corner).norm() / delta, de, nb.count(static_cast<std::size_t>(i)), zone_n, wrong,
+                      wrong_zone, max_res, max_res_ok);
         }
       }
       // C. For edge points away from corners (> 4 delta): the plane residuals of their neighbours
@@ -303,6 +359,27 @@ int main(int argc, char** argv) {
               if (u < tt[k - 1] || u > tt[k] || test::point_segment_distance(p, e) > 0.5 * r) continue;
               ++gen;
               gen_off += test::point_segment_distance(E.row(t).transpose(), e) > tube;
+            }
+            if (gaps <= 2) {
+              // Per point of the gap: distance to the edge, ball size, the step-1 normal's angle to
+              // its own GT face, and step 2's Angle(n1,n2) and Cost.
+              for (Eigen::Index i = 0; i < n; ++i) {
+                const Eigen::Vector3d p = ss.cloud.P.row(i).transpose();
+                const double u = (p - e.a).dot(dv) / len;
+                if (u < tt[k - 1] - r || u > tt[k] + r) continue;
+                const double de = test::point_segment_distance(p, e);
+                if (de > r) continue;
+                double a1 = 0, pd = 0;
+                claimed_face(S, pl, p, d.N.row(i).transpose(), 0.05 * delta, a1, pd);
+                int other = 0;  // ball members whose step-1 normal is > 30 degrees from p_i's
+                for (const int* j = nb.begin(static_cast<std::size_t>(i)); j != nb.end(static_cast<std::size_t>(i)); ++j)
+                  other += d.N.row(*j).dot(d.N.row(i)) < std::cos(M_PI / 6);
+                std::printf("    pt at u %.2f d, edge dist %.2f d: ball %zu (%d other-face normals), step1 normal vs own "
+                            "face %.1f deg, zone %d angle %.1f cost %.3f\n",
+                            (u - tt[k - 1]) / delta, de / delta, nb.count(static_cast<std::size_t>(i)), other, a1,
+                            static_cast<int>(ez.in_zone[static_cast<std::size_t>(i)]),
+                            ez.angle_deg[static_cast<std::size_t>(i)], ez.cost[static_cast<std::size_t>(i)]);
+              }
             }
             const long dropped_src = static_cast<long>(zone) - static_cast<long>(gen);
             std::printf("  gap %.2f d on edge len %.2f d at [%.2f, %.2f] d from its end: %zu pts within r/2, %zu zone, %zu "

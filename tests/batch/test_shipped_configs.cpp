@@ -76,16 +76,17 @@ TEST(ShippedConfigs, PipelineConfigsParseToTheirStatedValues) {
   // paper_defaults.json lists the code's defaults of every consolidation key.
   EXPECT_EQ(config::consolidation_to_json(paper.consolidation),
             config::consolidation_to_json(pipeline::ConsolidationParams()));
-  const config::PipelineConfig noisy = config::read_pipeline_config(kConfigs + "noisy_scans.json");
-  EXPECT_EQ(noisy.consolidation.neighbourhood.radius, 2.0);
-  EXPECT_EQ(noisy.consolidation.neighbourhood.noisy_radius, 3.0);
-  EXPECT_EQ(noisy.consolidation.denoise.xi, pipeline::DenoiseParams().xi);
+  const config::PipelineConfig fixed = config::read_pipeline_config(kConfigs + "fixed_radius.json");
+  EXPECT_EQ(fixed.consolidation.neighbourhood.radius, 2.0);
+  EXPECT_EQ(fixed.consolidation.neighbourhood.noisy_radius, 0.0);
+  EXPECT_EQ(fixed.consolidation.denoise.xi, pipeline::DenoiseParams().xi);
   const config::PipelineConfig step1 = config::read_pipeline_config(kConfigs + "paper_step1.json");
   EXPECT_EQ(step1.consolidation.denoise.xi, 0.1);
   EXPECT_EQ(step1.consolidation.denoise.max_iterations, 10);
   EXPECT_EQ(step1.consolidation.denoise.filter_angle_deg, 0.0);
   EXPECT_EQ(step1.consolidation.denoise.orientation, pipeline::NormalOrientation::Mst);
-  EXPECT_EQ(noisy.consolidation.refine_points.max_iterations, pipeline::RefinePointsParams().max_iterations);
+  EXPECT_EQ(step1.consolidation.denoise.max_offset_noise, 0.0);
+  EXPECT_EQ(fixed.consolidation.refine_points.max_iterations, pipeline::RefinePointsParams().max_iterations);
 }
 
 TEST(ShippedConfigs, CgalManifestNeedsTheExtractedMeshes) {

@@ -88,7 +88,7 @@ TEST(Consolidate, LabelsSizesAndInputFrame) {
     ASSERT_NEAR(a.cloud.N.row(i).norm(), 1.0, 1e-9);
   }
   EXPECT_EQ(zone, a.edge_zone_points);
-  EXPECT_EQ(a.edge_points + a.edge_points_dropped, a.edge_zone_points);
+  EXPECT_EQ(a.edge_points - a.edge_points_filled + a.edge_points_dropped, a.edge_zone_points);
   // A similarity of the input maps the output the same way (computation in the paper's frame).
   PointCloud moved = in;
   for (Eigen::Index i = 0; i < n; ++i) moved.P.row(i) = 3.0 * in.P.row(i) + Eigen::RowVector3d(10, -2, 5);
@@ -108,6 +108,7 @@ TEST(Consolidate, IndependentOfTheThreadCount) {
   ConsolidationParams p;
   p.perturbation.stage = PerturbationStage::BeforeEdgePoints;
   p.perturbation.tau = 0.05;
+  p.edge_points.fill_gap_length = 10;  // also the gap filling (its links and fills run in parallel)
   const int before = omp_get_max_threads();
   omp_set_num_threads(1);
   const ConsolidationResult one = consolidate(in, p);

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 namespace rfeps::pipeline {
 namespace {
@@ -67,6 +68,7 @@ TEST(Denoise, FeatureFilterKeepsCleanEdgesSharp) {
     return sum / static_cast<double>(cnt);
   };
   DenoiseParams paper;  // eq:denoise_init as written, with the paper's xi (configs/paper_step1.json)
+  paper.max_offset_noise = 0;
   paper.filter_angle_deg = 0;
   paper.xi = 0.1;
   paper.max_iterations = 10;
@@ -95,6 +97,60 @@ TEST(Denoise, FeatureFilterStillDenoises) {
   EXPECT_LT(on, 0.8 * test::mean_squared_distance(s.shape, s.cloud.P));
   EXPECT_LT(on, 1.2 * off);
   EXPECT_LT(r.objective_final, 0.9 * r.objective_initial);
+}
+
+// max_offset_noise: on a clean cube no point leaves its face (the estimated noise is ~0); on a
+// noisy cube the cap almost never binds and the points denoise as without it.
+TEST(Denoise, OffsetCapKeepsCleanPointsInPlaceAndLeavesNoisyOnesAlone) {
+  const test::SampledShape s = test::sample(test::cube(), 12000, 0.0, 6);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  auto near_edge_offset = [&](const DenoiseResult& r) {  // mean distance / delta to the cube, within delta of an edge
+    double sum = 0;
+    std::size_t cnt = 0;
+    for (Eigen::Index i = 0; i < r.P.rows(); ++i) {
+      if (test::distance_to_edges(s.shape, s.cloud.P.row(i).transpose()) > nbr.delta) continue;
+      sum += test::distance_to_mesh(s.shape, r.P.row(i).transpose()) / nbr.delta;
+      ++cnt;
+    }
+    return sum / static_cast<double>(cnt);
+  };
+  DenoiseParams dp;
+  dp.max_offset_noise = 0;  // (the default is 6)
+  const DenoiseResult free = denoise(s.cloud.P, nbr.nb, nbr.delta, dp);
+  EXPECT_EQ(free.noise_sigma, -1.0);
+  EXPECT_EQ(free.offsets_capped, 0u);
+  dp.max_offset_noise = 6;
+  const DenoiseResult capped = denoise(s.cloud.P, nbr.nb, nbr.delta, dp);
+  ASSERT_GE(capped.noise_sigma, 0.0);
+  EXPECT_LT(capped.noise_sigma, 0.02 * nbr.delta);
+  for (double e : capped.eps) ASSERT_LE(std::abs(e), 6 * capped.noise_sigma * (1 + 1e-12));
+  EXPECT_GT(capped.offsets_capped, 0u);
+  // Measured (12K points, seed 6): 0.0338 delta without the cap, below 1e-5 with it (the balls of
+  // a clean cube are exactly planar, so the estimate is ~0 and 11994 of the 12000 offsets are cut).
+  const double f = near_edge_offset(free), c = near_edge_offset(capped);
+  EXPECT_GT(f, 0.01);
+  EXPECT_LT(c, 1e-4);
+  // A given estimate is used as is.
+  const DenoiseResult given = denoise(s.cloud.P, nbr.nb, nbr.delta, dp, Points(), 0.5 * nbr.delta);
+  EXPECT_EQ(given.noise_sigma, 0.5 * nbr.delta);
+
+  const test::SampledShape noisy = test::sample(test::cube(), 10000, 0.005, 8);
+  const NeighbourhoodResult nn = build_neighbourhoods(noisy.cloud.P, NeighbourhoodParams());
+  DenoiseParams off;
+  off.max_offset_noise = 0;
+  const DenoiseResult nf = denoise(noisy.cloud.P, nn.nb, nn.delta, off);
+  const DenoiseResult nc = denoise(noisy.cloud.P, nn.nb, nn.delta, dp);
+  EXPECT_GT(nc.noise_sigma, 0.2 * nn.delta);  // measured 0.29 delta (sigma itself is 0.32 delta)
+  // Measured (10K points, 0.5% noise, seed 8): no offset cut, the same mean squared distance.
+  EXPECT_LT(static_cast<double>(nc.offsets_capped), 0.01 * static_cast<double>(noisy.cloud.P.rows()));
+  const double mf = test::mean_squared_distance(noisy.shape, nf.P), mc = test::mean_squared_distance(noisy.shape, nc.P);
+  EXPECT_NEAR(mc, mf, 0.02 * mf);
+
+  DenoiseParams bad;
+  bad.max_offset_noise = -1;
+  EXPECT_THROW(bad.validate(), InvalidInputError);
+  bad.max_offset_noise = std::nan("");
+  EXPECT_THROW(bad.validate(), InvalidInputError);
 }
 
 TEST(Denoise, PcaNormalsOfAPlaneAreExact) {

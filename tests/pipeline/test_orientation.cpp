@@ -117,13 +117,22 @@ TEST(Orientation, PatchesIndependentOfTheThreadCountAndRepeatable) {
 // when min(3, patch size) members are linked to it (min_support) keeps the sides apart.
 // Measured (20K, seed 7), inward fraction: support 1 (the previous default) 0.478; support 3 with
 // either propagation 0.0001 / 0.0000; MST 0.0057. At 3.9 delta all of them fail (~0.47); at
-// 5.7 delta all succeed.
+// 5.7 delta all succeed (all with the paper's fixed r = 2 delta). The noise-adaptive radius (the
+// default) switches this input to balls of 3 delta; the orientation keeps the 2-delta balls
+// (consolidate() passes them), because with 3-delta balls the sides join whatever the support.
+// Measured, inward fraction with the adaptive radius: 0.0008 (2-delta orientation balls), 0.458
+// (3-delta ones).
 TEST(Orientation, PatchesKeepTheTwoSidesOfAThinPlateApart) {
   const double kThick = 0.05;  // 4.8 delta at 20K samples
   const test::AnalyticShape plate =
       test::box(Eigen::Vector3d(-0.5, -0.3, 0.0), Eigen::Vector3d(0.5, 0.3, kThick), "plate");
   const test::SampledShape s = test::sample(plate, 20000, 0.005, 7);
-  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  NeighbourhoodParams fixed;
+  fixed.noisy_radius = 0;
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, fixed);
+  const NeighbourhoodResult adaptive = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  ASSERT_EQ(adaptive.radius, 3.0);
+  ASSERT_EQ(adaptive.base_nb.size(), adaptive.nb.size());
   auto run = [&](int support, PatchPropagation propagation) {
     DenoiseParams dp;
     dp.orientation = NormalOrientation::Patches;
@@ -137,15 +146,26 @@ TEST(Orientation, PatchesKeepTheTwoSidesOfAThinPlateApart) {
   const test::OrientationBreakdown single = run(1, PatchPropagation::SpanningTree);
   const test::OrientationBreakdown tree = run(3, PatchPropagation::SpanningTree);
   const test::OrientationBreakdown joint = run(3, PatchPropagation::Agglomerative);
+  auto run_adaptive = [&](bool base) {
+    const DenoiseResult d = denoise(s.cloud.P, adaptive.nb, adaptive.delta, DenoiseParams(), Points(),
+                                    adaptive.noise_sigma, base ? &adaptive.base_nb : nullptr);
+    return test::orientation_breakdown(plate, s.cloud.P, d.N, s.cloud.N, adaptive.delta);
+  };
+  const test::OrientationBreakdown kept = run_adaptive(true), wide = run_adaptive(false);
   DenoiseParams mp;
+  mp.orientation = NormalOrientation::Mst;
   const DenoiseResult dm = denoise(s.cloud.P, nbr.nb, nbr.delta, mp);
   report("plate, mst", test::orientation_breakdown(plate, s.cloud.P, dm.N, s.cloud.N, nbr.delta));
   report("plate, support 1, tree", single);
   report("plate, support 3, tree", tree);
   report("plate, support 3, agglomerative", joint);
+  report("plate, adaptive radius, 2-delta orientation balls", kept);
+  report("plate, adaptive radius, 3-delta orientation balls", wide);
   EXPECT_GT(single.inward_fraction(), 0.1);
   EXPECT_LT(tree.inward_fraction(), 0.001);
   EXPECT_LT(joint.inward_fraction(), 0.001);
+  EXPECT_LT(kept.inward_fraction(), 0.003);
+  EXPECT_GT(wide.inward_fraction(), 0.1);
 }
 
 TEST(Orientation, PatchesSeparateComponentsAreEachOutward) {

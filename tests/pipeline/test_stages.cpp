@@ -1,5 +1,6 @@
 // Steps 3, 4, 5 and the normal perturbations.
 #include "core/errors.h"
+#include "core/knn.h"
 #include "core/random.h"
 #include "pipeline/edge_points.h"
 #include "pipeline/neighbourhood.h"
@@ -46,15 +47,17 @@ TEST(NoiseEstimate, PlaneWithKnownNoise) {
   }
 }
 
-// The noise-adaptive radius: off by default; with noisy_radius 3, a clean cube keeps r = 2 delta
-// and a noisy one (1% of the diagonal at 20K points: sigma ~ 1 delta; estimate 0.52 delta)
-// switches to 3 delta.
+// The noise-adaptive radius (default noisy_radius 3): a clean cube keeps r = 2 delta and a noisy
+// one (1% of the diagonal at 20K points: sigma ~ 1 delta; estimate 0.52 delta) switches to 3
+// delta; noisy_radius 0 (the paper) keeps 2 delta and estimates nothing.
 TEST(NoiseEstimate, NoisyRadiusSwitchesOnlyOnNoisyInput) {
-  NeighbourhoodParams adaptive;
-  adaptive.noisy_radius = 3.0;
+  const NeighbourhoodParams adaptive;
+  EXPECT_EQ(adaptive.noisy_radius, 3.0);
+  NeighbourhoodParams fixed;
+  fixed.noisy_radius = 0.0;
   const test::SampledShape clean = test::sample(test::cube(), 20000, 0.0, 3);
   const test::SampledShape noisy = test::sample(test::cube(), 20000, 0.01, 3);
-  const NeighbourhoodResult d = build_neighbourhoods(noisy.cloud.P, NeighbourhoodParams());
+  const NeighbourhoodResult d = build_neighbourhoods(noisy.cloud.P, fixed);
   EXPECT_EQ(d.radius, 2.0);
   EXPECT_EQ(d.noise_sigma, -1.0);
   const NeighbourhoodResult c = build_neighbourhoods(clean.cloud.P, adaptive);
@@ -348,6 +351,103 @@ TEST(EdgePoints, ClosedFormMatchesADenseSolveAndFindsTheEdgeLine) {
   ep = EdgePointsParams();
   ep.min_other_side = -1;
   EXPECT_THROW(ep.validate(), InvalidInputError);
+}
+
+// Gap filling (EdgePointsParams::fill_gap_length) on the edge x-axis of two grid-sampled faces
+// (z = 0, y >= 0, normal +z; y = 0, z > 0, normal +y), spacing h: edge points every h/2 on the
+// axis except in a gap.
+struct GapFixture {
+  double h = 0.01;
+  Points P, N;
+  Neighbourhoods nb;
+  // Faces over x in [0, 40h), leaving out x in (cut_lo, cut_hi) (no surface there when cut_lo < cut_hi).
+  GapFixture(double cut_lo, double cut_hi) {
+    std::vector<Eigen::Vector3d> p, n;
+    for (int i = 0; i < 40; ++i) {
+      const double x = i * h;
+      if (x > cut_lo && x < cut_hi) continue;
+      for (int j = 0; j <= 5; ++j) {
+        p.emplace_back(x, j * h, 0.0);
+        n.emplace_back(0, 0, 1);
+        if (j > 0) {
+          p.emplace_back(x, 0.0, j * h);
+          n.emplace_back(0, 1, 0);
+        }
+      }
+    }
+    P.resize(static_cast<Eigen::Index>(p.size()), 3);
+    N.resize(P.rows(), 3);
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      P.row(i) = p[static_cast<std::size_t>(i)].transpose();
+      N.row(i) = n[static_cast<std::size_t>(i)].transpose();
+    }
+    nb = KdTree(P).radius_all(2 * h, true);
+  }
+  // Edge points every h/2 on [2h, 38h], none in (gap_lo, gap_hi); each with the nearest face point as source.
+  EdgePointsResult edge_points(double gap_lo, double gap_hi) const {
+    std::vector<double> xs;
+    for (int k = 4; k <= 76; ++k)
+      if (k * h / 2 <= gap_lo || k * h / 2 >= gap_hi) xs.push_back(k * h / 2);
+    EdgePointsResult ep;
+    ep.P.resize(static_cast<Eigen::Index>(xs.size()), 3);
+    ep.N.resize(ep.P.rows(), 3);
+    const KdTree tree(P);
+    std::vector<int> idx;
+    std::vector<double> d2;
+    for (std::size_t t = 0; t < xs.size(); ++t) {
+      ep.P.row(static_cast<Eigen::Index>(t)) << xs[t], 0, 0;
+      tree.knn(ep.P.row(static_cast<Eigen::Index>(t)).transpose(), 1, idx, d2);
+      ep.source.push_back(idx[0]);
+      ep.N.row(static_cast<Eigen::Index>(t)) = N.row(idx[0]);
+    }
+    return ep;
+  }
+};
+
+TEST(EdgePoints, GapFillingInsertsPointsOnTheLineOnlyWhereTheSurfaceIs) {
+  EdgePointsParams p;
+  p.fill_gap_length = 12;  // units of delta = h
+  const GapFixture full(1, 0);  // the whole surface
+  const double h = full.h;
+  // A 6h gap between x = 10h and 16h: ceil(6 / 1) - 1 = 5 points, h apart, on the axis.
+  EdgePointsResult ep = full.edge_points(10 * h, 16 * h);
+  const Eigen::Index before = ep.P.rows();
+  fill_edge_gaps(ep, full.P, full.N, full.nb, h, 2 * h, p);
+  ASSERT_EQ(ep.filled, 5u);
+  ASSERT_EQ(ep.P.rows(), before + 5);
+  ASSERT_EQ(ep.source.size(), static_cast<std::size_t>(before + 5));
+  std::vector<double> xs;
+  for (Eigen::Index t = before; t < ep.P.rows(); ++t) {
+    EXPECT_LT(std::hypot(ep.P(t, 1), ep.P(t, 2)), 1e-12);
+    EXPECT_NEAR(ep.N.row(t).norm(), 1.0, 1e-12);
+    xs.push_back(ep.P(t, 0));
+  }
+  std::sort(xs.begin(), xs.end());
+  for (std::size_t k = 0; k < xs.size(); ++k) EXPECT_NEAR(xs[k], (11.0 + static_cast<double>(k)) * h, 1e-12);
+  // Off (the paper): nothing inserted.
+  EdgePointsResult off = full.edge_points(10 * h, 16 * h);
+  fill_edge_gaps(off, full.P, full.N, full.nb, h, 2 * h, EdgePointsParams());
+  EXPECT_EQ(off.filled, 0u);
+  EXPECT_EQ(off.P.rows(), before);
+  // A gap longer than fill_gap_length stays.
+  EdgePointsResult longer = full.edge_points(10 * h, 23 * h);
+  fill_edge_gaps(longer, full.P, full.N, full.nb, h, 2 * h, p);
+  EXPECT_EQ(longer.filled, 0u);
+  // No surface within r of the gap's middle (a groove across the edge): nothing inserted.
+  const GapFixture groove(8.5 * h, 17.5 * h);
+  EdgePointsResult g = groove.edge_points(8 * h, 18 * h);
+  fill_edge_gaps(g, groove.P, groove.N, groove.nb, h, 2 * h, p);
+  EXPECT_EQ(g.filled, 0u);
+  // Invalid parameters.
+  EdgePointsParams bad = p;
+  bad.fill_gap_length = -1;
+  EXPECT_THROW(fill_edge_gaps(ep, full.P, full.N, full.nb, h, 2 * h, bad), InvalidInputError);
+  bad = p;
+  bad.fill_spacing = 0;
+  EXPECT_THROW(bad.validate(), InvalidInputError);
+  bad = p;
+  bad.fill_angle_deg = 90;
+  EXPECT_THROW(bad.validate(), InvalidInputError);
 }
 
 TEST(PerturbNormals, FlipFractionAndTauBound) {
