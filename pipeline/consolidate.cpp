@@ -62,8 +62,7 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   DenoiseResult d;
   {
     ScopedTimer t(T.t1);
-    d = denoise(P, nbr.nb, nbr.delta, params.denoise, input_normals, nbr.noise_sigma,
-                nbr.base_nb.size() > 0 ? &nbr.base_nb : nullptr);
+    d = denoise(P, nbr, params.denoise, input_normals);
   }
   if (res.noise_sigma < 0 && d.noise_sigma >= 0) res.noise_sigma = d.noise_sigma * sim.scale;
   res.offsets_capped = d.offsets_capped;

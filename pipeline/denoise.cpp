@@ -306,4 +306,10 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
   return res;
 }
 
+DenoiseResult denoise(const Points& P, const NeighbourhoodResult& nbr, const DenoiseParams& params,
+                      const Points& input_normals) {
+  return denoise(P, nbr.nb, nbr.delta, params, input_normals, nbr.noise_sigma,
+                 nbr.base_nb.size() > 0 ? &nbr.base_nb : nullptr);
+}
+
 }  // namespace rfeps::pipeline

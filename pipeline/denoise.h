@@ -15,6 +15,7 @@
 
 #include "core/knn.h"
 #include "core/types.h"
+#include "pipeline/neighbourhood.h"
 #include "pipeline/pca_normals.h"
 
 #include <Eigen/Core>
@@ -192,5 +193,11 @@ class DenoiseObjective {
 DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, const DenoiseParams& params,
                       const Points& input_normals = Points(), double noise_sigma = -1,
                       const Neighbourhoods* orientation_nb = nullptr);
+
+/// Step 1 as consolidate() runs it on the neighbourhoods `nbr` of P: with their noise estimate,
+/// and with their 2-delta balls (base_nb) for the orientation when the noise-adaptive radius
+/// switched nb to 3 delta.
+DenoiseResult denoise(const Points& P, const NeighbourhoodResult& nbr, const DenoiseParams& params,
+                      const Points& input_normals = Points());
 
 }  // namespace rfeps::pipeline

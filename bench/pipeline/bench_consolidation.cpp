@@ -38,8 +38,7 @@ const StageInputs& inputs(std::size_t n, int noise_permille) {
     fit_normalization(s.P, Normalization::UnitCube).apply(s.P);
     const ConsolidationParams p;
     s.nbr = build_neighbourhoods(s.P, p.neighbourhood);
-    s.d = denoise(s.P, s.nbr.nb, s.nbr.delta, p.denoise, Points(), s.nbr.noise_sigma,
-                  s.nbr.base_nb.size() > 0 ? &s.nbr.base_nb : nullptr);
+    s.d = denoise(s.P, s.nbr, p.denoise);
     s.ez = edge_zone(s.d.P, s.d.N, s.nbr.nb, p.edge_zone);
     s.nr = regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, p.normal_regularization);
     s.rp = refine_points(s.d.P, s.nr.N, s.nbr.nb, s.nbr.delta, s.ez.in_zone, p.refine_points);
@@ -53,9 +52,7 @@ void BM_Neighbourhoods(benchmark::State& st) {
 }
 void BM_Denoise(benchmark::State& st) {  // T1
   const StageInputs& s = inputs(static_cast<std::size_t>(st.range(0)), static_cast<int>(st.range(1)));
-  for (auto _ : st)
-    benchmark::DoNotOptimize(denoise(s.P, s.nbr.nb, s.nbr.delta, DenoiseParams(), Points(), s.nbr.noise_sigma,
-                                     s.nbr.base_nb.size() > 0 ? &s.nbr.base_nb : nullptr));
+  for (auto _ : st) benchmark::DoNotOptimize(denoise(s.P, s.nbr, DenoiseParams()));
 }
 void BM_EdgeZone(benchmark::State& st) {  // T2
   const StageInputs& s = inputs(static_cast<std::size_t>(st.range(0)), static_cast<int>(st.range(1)));

@@ -88,8 +88,7 @@ const StageInputs& inputs(std::size_t n) {
     s.N0 = permute_rows(s.N0, order);
   }
   s.nbr = build_neighbourhoods(s.P, p.neighbourhood);
-  s.d = denoise(s.P, s.nbr.nb, s.nbr.delta, p.denoise, s.N0, s.nbr.noise_sigma,
-                s.nbr.base_nb.size() > 0 ? &s.nbr.base_nb : nullptr);
+  s.d = denoise(s.P, s.nbr, p.denoise, s.N0);
   s.ez = edge_zone(s.d.P, s.d.N, s.nbr.nb, p.edge_zone);
   s.nr = regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, p.normal_regularization);
   s.rp = refine_points(s.d.P, s.nr.N, s.nbr.nb, s.nbr.delta, s.ez.in_zone, p.refine_points);
@@ -111,9 +110,7 @@ std::size_t size_of(const benchmark::State& st) { return static_cast<std::size_t
 void T1_denoise(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
   const DenoiseParams p;
-  for (auto _ : st)
-    benchmark::DoNotOptimize(denoise(s.P, s.nbr.nb, s.nbr.delta, p, s.N0, s.nbr.noise_sigma,
-                                     s.nbr.base_nb.size() > 0 ? &s.nbr.base_nb : nullptr));
+  for (auto _ : st) benchmark::DoNotOptimize(denoise(s.P, s.nbr, p, s.N0));
   st.counters["lbfgs_iterations"] = s.d.iterations;  // of the cached run (same input and params)
   st.counters["mean_neighbours"] = static_cast<double>(s.nbr.nb.index.size()) / static_cast<double>(s.P.rows());  // mean r-ball size
 }

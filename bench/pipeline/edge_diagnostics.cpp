@@ -107,8 +107,7 @@ int main(int argc, char** argv) {
       sim.apply(P);
       const NeighbourhoodResult nbr = build_neighbourhoods(P, params.neighbourhood);
       const auto& nb = nbr.nb;
-      const DenoiseResult d = denoise(P, nb, nbr.delta, params.denoise, Points(), nbr.noise_sigma,
-                                      nbr.base_nb.size() > 0 ? &nbr.base_nb : nullptr);
+      const DenoiseResult d = denoise(P, nbr, params.denoise);
       const EdgeZoneResult ez = edge_zone(d.P, d.N, nb, params.edge_zone);
       NormalRegularizationResult nr = regularize_normals(d.P, d.N, nb, ez.in_zone, params.normal_regularization);
       const RefinePointsResult rp = refine_points(d.P, nr.N, nb, nbr.delta, ez.in_zone, params.refine_points);

@@ -30,7 +30,7 @@ Case make_case(const std::string& shape, std::size_t n, double noise) {
 test::OrientationBreakdown step1_breakdown(const Case& c, NormalOrientation method) {
   DenoiseParams dp;
   dp.orientation = method;
-  const DenoiseResult d = denoise(c.s.cloud.P, c.nbr.nb, c.nbr.delta, dp);
+  const DenoiseResult d = denoise(c.s.cloud.P, c.nbr, dp);
   return test::orientation_breakdown(c.s.shape, c.s.cloud.P, d.N, c.s.cloud.N, c.nbr.delta);
 }
 
@@ -147,8 +147,9 @@ TEST(Orientation, PatchesKeepTheTwoSidesOfAThinPlateApart) {
   const test::OrientationBreakdown tree = run(3, PatchPropagation::SpanningTree);
   const test::OrientationBreakdown joint = run(3, PatchPropagation::Agglomerative);
   auto run_adaptive = [&](bool base) {
-    const DenoiseResult d = denoise(s.cloud.P, adaptive.nb, adaptive.delta, DenoiseParams(), Points(),
-                                    adaptive.noise_sigma, base ? &adaptive.base_nb : nullptr);
+    const DenoiseResult d = base ? denoise(s.cloud.P, adaptive, DenoiseParams())
+                                 : denoise(s.cloud.P, adaptive.nb, adaptive.delta, DenoiseParams(), Points(),
+                                           adaptive.noise_sigma, nullptr);
     return test::orientation_breakdown(plate, s.cloud.P, d.N, s.cloud.N, adaptive.delta);
   };
   const test::OrientationBreakdown kept = run_adaptive(true), wide = run_adaptive(false);

@@ -17,7 +17,7 @@ test::OrientationBreakdown step1_breakdown(const std::string& shape, double nois
   const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
   DenoiseParams dp;
   dp.orientation = NormalOrientation::Patches;
-  const DenoiseResult d = denoise(s.cloud.P, nbr.nb, nbr.delta, dp);
+  const DenoiseResult d = denoise(s.cloud.P, nbr, dp);  // as consolidate() runs it
   const test::OrientationBreakdown b = test::orientation_breakdown(s.shape, s.cloud.P, d.N, s.cloud.N, nbr.delta);
   std::printf("%-9s noise %.4f: agree %.4f  flip %.4f  flip beyond 2 delta %.4f  inward %.4f  ambiguous %.4f\n",
               shape.c_str(), noise, b.agree_fraction(), b.flip_fraction(), b.flip_outside_fraction(),
@@ -34,9 +34,13 @@ TEST_P(OrientationLong, Clean50K) {
   EXPECT_LE(b.inward_fraction(), 0.001);
 }
 
+// wedge120: 0.0157 inward since rfeps-consolidation-4 (the noise-adaptive radius denoises it with
+// 3-delta balls; 0.0051 with the fixed 2 delta, 0.0103 with 3-delta orientation balls too), which
+// steps 3-5 absorb: end to end its F1 / NC at 0.5% rose from 0.748 / 0.874 to 0.812 / 0.958
+// (results/paper_defaults_builtin_cgal4/).
 TEST_P(OrientationLong, HalfPercentNoise50K) {
   const test::OrientationBreakdown b = step1_breakdown(GetParam(), 0.005);
-  EXPECT_LT(b.inward_fraction(), 0.01);
+  EXPECT_LT(b.inward_fraction(), std::string(GetParam()) == "wedge120" ? 0.02 : 0.01);
 }
 
 INSTANTIATE_TEST_SUITE_P(BuiltIn, OrientationLong,
