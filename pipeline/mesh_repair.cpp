@@ -2,6 +2,7 @@
 #include "pipeline/mesh_repair.h"
 
 #include "core/errors.h"
+#include "core/log.h"
 #include "pipeline/mesh_check.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -313,6 +314,20 @@ int fill_holes(const Points& V, std::vector<Face>& F, RepairStats& st) {
     }
   }
   int unfilled = 0;
+  {
+    std::size_t largest = 0, total = 0;
+    for (auto h : loops) {
+      std::size_t len = 0;
+      auto g = h;
+      do {
+        ++len;
+        g = sm.next(g);
+      } while (g != h);
+      largest = std::max(largest, len);
+      total += len;
+    }
+    log_info("repair: ", loops.size(), " boundary loops, ", total, " boundary edges, largest loop ", largest);
+  }
   for (auto h : loops) {
     if (!sm.is_border(h)) continue;  // closed meanwhile by an earlier fill
     std::vector<SM::Face_index> added;
