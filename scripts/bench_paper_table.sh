@@ -4,7 +4,8 @@
 # results/bench/paper_table.png (log-log time vs #V per stage).
 #   scripts/bench_paper_table.sh [BUILD_DIR] [extra benchmark flags...]
 # BUILD_DIR defaults to build/. RFEPS_BENCH_LARGE=1 adds 250K, 500K and 1M points;
-# RFEPS_BENCH_NOISE=<level> sets the input noise (default 0.005); RFEPS_BENCH_TAG=<tag> writes
+# RFEPS_BENCH_NOISE=<level> sets the input noise (default 0.005); RFEPS_BENCH_CONFIG=<pipeline
+# config JSON> replaces the consolidation defaults (its "consolidation" section); RFEPS_BENCH_TAG=<tag> writes
 # paper_table_<tag>.{json,md,png} instead of paper_table.*.
 # On a shared machine, wrap it in the build lock: flock /tmp/rfeps-build.lock scripts/bench_paper_table.sh
 set -euo pipefail

@@ -10,7 +10,7 @@ target_link_libraries(bench_reconstruction PRIVATE rfeps::pipeline rfeps::gt rfe
 
 # Paper Table tab:time: one family per stage + the whole pipeline over #V (scripts/bench_paper_table.sh).
 add_executable(rfeps_bench_paper_table bench_paper_table.cpp)
-target_link_libraries(rfeps_bench_paper_table PRIVATE rfeps::pipeline rfeps::gt rfeps::core benchmark::benchmark)
+target_link_libraries(rfeps_bench_paper_table PRIVATE rfeps::config rfeps::pipeline rfeps::gt rfeps::core benchmark::benchmark)
 
 # Where the inaccurate edge points and the coverage gaps of steps 3-5 come from (diagnostics).
 add_executable(edge_diagnostics edge_diagnostics.cpp)

@@ -1,6 +1,7 @@
 // Google Benchmark reproduction of the paper's runtime table (Table tab:time): each stage of the
 // pipeline on the built-in block model at #V = 10K, 30K, 50K, 70K, 100K points (0.5% noise, seeded),
-// plus 250K, 500K, 1M when RFEPS_BENCH_LARGE=1. RFEPS_BENCH_NOISE=<level> changes the noise level
+// plus 250K, 500K, 1M when RFEPS_BENCH_LARGE=1. RFEPS_BENCH_CONFIG=<pipeline config JSON> replaces
+// the consolidation defaults. RFEPS_BENCH_NOISE=<level> changes the noise level
 // (fraction of the bounding-box diagonal, e.g. 0 for clean input; default 0.005). Every stage's input is produced by the previous
 // stages once per size, outside the timed region, so each figure times one stage alone:
 //   T1 denoise (step 1), T2 edge zone (step 2), T3 normal regularization (step 3),
@@ -9,6 +10,7 @@
 //   + repair (step 7, as reconstruct() times it), Total = consolidate() + reconstruct() on the raw
 //   cloud (includes step 0, the neighbourhoods, and the feature-line extraction, which no row has).
 // Wall time (UseRealTime), milliseconds. Run via scripts/bench_paper_table.sh.
+#include "config/pipeline_config.h"
 #include "core/normalize.h"
 #include "core/spatial_order.h"
 #include "gt/sampling.h"
@@ -22,6 +24,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -48,6 +51,22 @@ double noise_level() {
   return level;
 }
 constexpr std::uint64_t kSeed = 1;
+
+/// The consolidation parameters: the defaults, or the "consolidation" section of the pipeline
+/// config JSON named by RFEPS_BENCH_CONFIG (e.g. configs/fixed_radius.json).
+const ConsolidationParams& consolidation_params() {
+  static const ConsolidationParams params = [] {
+    const char* v = std::getenv("RFEPS_BENCH_CONFIG");
+    if (!v || !*v) return ConsolidationParams();
+    try {
+      return config::read_pipeline_config(v).consolidation;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rfeps_bench_paper_table: RFEPS_BENCH_CONFIG: %s\n", e.what());
+      std::exit(2);
+    }
+  }();
+  return params;
+}
 
 /// Inputs of every stage for one size: steps 0-5 in the normalized frame (as consolidate() runs
 /// them), then the consolidated cloud and the base surface in the model frame (as reconstruct()).
@@ -78,7 +97,7 @@ const StageInputs& inputs(std::size_t n) {
   s.raw.P = std::move(smp.P);
   s.raw.N = std::move(smp.N);
 
-  const ConsolidationParams p;
+  const ConsolidationParams& p = consolidation_params();
   s.P = s.raw.P;
   fit_normalization(s.P, Normalization::UnitCube).apply(s.P);
   s.N0 = s.raw.N;
@@ -131,7 +150,7 @@ void T3_normal_regularization(benchmark::State& st) {
 
 void T4_refine_points(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
-  const ConsolidationParams cp;
+  const ConsolidationParams& cp = consolidation_params();
   for (auto _ : st) {
     st.PauseTiming();
     Points N = s.nr.N;  // the re-estimation below overwrites it
@@ -187,7 +206,7 @@ void RPD_power_diagram(benchmark::State& st) {
 
 void Total_pipeline(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
-  const ConsolidationParams cp;
+  const ConsolidationParams& cp = consolidation_params();
   const ReconstructionParams rp;
   for (auto _ : st) {
     ConsolidationResult c = consolidate(s.raw, cp);
