@@ -303,23 +303,14 @@ int fill_holes(const Points& V, std::vector<Face>& F, RepairStats& st) {
   std::vector<SM::Halfedge_index> loops;
   {
     std::vector<char> seen(sm.number_of_halfedges(), 0);
+    std::size_t largest = 0, total = 0;
     for (auto h : sm.halfedges()) {
       if (!sm.is_border(h) || seen[h.idx()]) continue;
       loops.push_back(h);
-      auto g = h;
-      do {
-        seen[g.idx()] = 1;
-        g = sm.next(g);
-      } while (g != h);
-    }
-  }
-  int unfilled = 0;
-  {
-    std::size_t largest = 0, total = 0;
-    for (auto h : loops) {
       std::size_t len = 0;
       auto g = h;
       do {
+        seen[g.idx()] = 1;
         ++len;
         g = sm.next(g);
       } while (g != h);
@@ -328,6 +319,7 @@ int fill_holes(const Points& V, std::vector<Face>& F, RepairStats& st) {
     }
     log_info("repair: ", loops.size(), " boundary loops, ", total, " boundary edges, largest loop ", largest);
   }
+  int unfilled = 0;
   for (auto h : loops) {
     if (!sm.is_border(h)) continue;  // closed meanwhile by an earlier fill
     std::vector<SM::Face_index> added;

@@ -74,7 +74,6 @@ void fit_balls(const Points& P, const Neighbourhoods& nb, Points& N, std::vector
     }
     N.row(i) = v.normalized().transpose();
     residual[s] = std::max(0.0, es.eigenvalues()(0));  // Cv has unit trace
-
   }
 }
 

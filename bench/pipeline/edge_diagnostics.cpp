@@ -66,10 +66,20 @@ void claimed_face(const test::AnalyticShape& s, const Planes& pl, const Eigen::V
   if (fn) *fn = pl.n[bf];
 }
 
-double distance_to_corners(const test::AnalyticShape& s, const Eigen::Vector3d& p) {
+// The edge end (corner) nearest p.
+Eigen::Vector3d nearest_corner(const test::AnalyticShape& s, const Eigen::Vector3d& p) {
   double best = 1e300;
-  for (const auto& e : s.edges) best = std::min({best, (p - e.a).norm(), (p - e.b).norm()});
-  return best;
+  Eigen::Vector3d corner = p;
+  for (const auto& e : s.edges)
+    for (const Eigen::Vector3d& q : {e.a, e.b})
+      if ((q - p).norm() < best) {
+        best = (q - p).norm();
+        corner = q;
+      }
+  return corner;
+}
+double distance_to_corners(const test::AnalyticShape& s, const Eigen::Vector3d& p) {
+  return (nearest_corner(s, p) - p).norm();
 }
 // Foot on the nearest edge.
 Eigen::Vector3d edge_foot(const test::AnalyticShape& s, const Eigen::Vector3d& p) {
@@ -242,18 +252,12 @@ int main(int argc, char** argv) {
         for (Eigen::Index t = 0; t < E.rows() && shown < 8; ++t) {
           const int i = ep.source[t];
           const Eigen::Vector3d src = ss.cloud.P.row(i).transpose(), z = E.row(t).transpose();
-          if (distance_to_corners(S, src) >= 2 * delta) continue;
+          const Eigen::Vector3d corner = nearest_corner(S, src);
+          const double bc = (corner - src).norm();
+          if (bc >= 2 * delta) continue;
           const double de = test::distance_to_edges(S, z) / delta;
           if (de <= 0.1) continue;
           ++shown;
-          Eigen::Vector3d corner = src;
-          double bc = 1e300;
-          for (const auto& e : S.edges)
-            for (const Eigen::Vector3d& q : {e.a, e.b})
-              if ((q - src).norm() < bc) {
-                bc = (q - src).norm();
-                corner = q;
-              }
           int wrong = 0, wrong_zone = 0, zone_n = 0;
           double max_res = 0, max_res_ok = 0;
           for (const int* j = nb.begin(i); j != nb.end(i); ++j) {

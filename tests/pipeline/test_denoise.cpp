@@ -14,6 +14,19 @@
 namespace rfeps::pipeline {
 namespace {
 
+// Mean distance / delta to the shape of the points P (rows as in s.cloud) whose input sample lies
+// within delta of a sharp edge; their number in `count`.
+double near_edge_offset(const test::SampledShape& s, double delta, const Points& P, std::size_t& count) {
+  double sum = 0;
+  count = 0;
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    if (test::distance_to_edges(s.shape, s.cloud.P.row(i).transpose()) > delta) continue;
+    sum += test::distance_to_mesh(s.shape, P.row(i).transpose()) / delta;
+    ++count;
+  }
+  return sum / static_cast<double>(count);
+}
+
 // Central finite differences against the analytic gradient at a random point.
 void check_gradient(DenoiseScaling scaling, double filter_angle_deg = 0) {
   const test::SampledShape s = test::sample(test::cube(), 600, 0.01, 3);
@@ -55,17 +68,11 @@ TEST(Denoise, GradientMatchesFiniteDifferencesWithTheFeatureFilter) {
 TEST(Denoise, FeatureFilterKeepsCleanEdgesSharp) {
   const test::SampledShape s = test::sample(test::cube(), 12000, 0.0, 6);
   const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
-  auto near_edge_offset = [&](DenoiseParams dp) {  // mean distance / delta to the cube, within delta of an edge
-    const DenoiseResult r = denoise(s.cloud.P, nbr.nb, nbr.delta, dp);
-    double sum = 0;
+  auto offset_after = [&](DenoiseParams dp) {  // mean distance / delta to the cube, within delta of an edge
     std::size_t cnt = 0;
-    for (Eigen::Index i = 0; i < r.P.rows(); ++i) {
-      if (test::distance_to_edges(s.shape, s.cloud.P.row(i).transpose()) > nbr.delta) continue;
-      sum += test::distance_to_mesh(s.shape, r.P.row(i).transpose()) / nbr.delta;
-      ++cnt;
-    }
+    const double o = near_edge_offset(s, nbr.delta, denoise(s.cloud.P, nbr.nb, nbr.delta, dp).P, cnt);
     EXPECT_GT(cnt, 200u);
-    return sum / static_cast<double>(cnt);
+    return o;
   };
   DenoiseParams paper;  // eq:denoise_init as written, with the paper's xi (configs/paper_step1.json)
   paper.max_offset_noise = 0;
@@ -76,7 +83,7 @@ TEST(Denoise, FeatureFilterKeepsCleanEdgesSharp) {
   DenoiseParams input = paper;  // the filter on the input's sharp normals
   input.filter_angle_deg = 30;
   input.filter_source = FilterSource::Input;
-  const double p = near_edge_offset(paper), i = near_edge_offset(input), d = near_edge_offset(DenoiseParams());
+  const double p = offset_after(paper), i = offset_after(input), d = offset_after(DenoiseParams());
   // Measured (12K points, seed 6): 0.152 without the filter, 0.012 with it on the input's
   // normals, 0.034 with the defaults (filter on the first run's normals, xi 0.01, 30 iterations).
   EXPECT_GT(p, 0.05);
@@ -104,16 +111,6 @@ TEST(Denoise, FeatureFilterStillDenoises) {
 TEST(Denoise, OffsetCapKeepsCleanPointsInPlaceAndLeavesNoisyOnesAlone) {
   const test::SampledShape s = test::sample(test::cube(), 12000, 0.0, 6);
   const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
-  auto near_edge_offset = [&](const DenoiseResult& r) {  // mean distance / delta to the cube, within delta of an edge
-    double sum = 0;
-    std::size_t cnt = 0;
-    for (Eigen::Index i = 0; i < r.P.rows(); ++i) {
-      if (test::distance_to_edges(s.shape, s.cloud.P.row(i).transpose()) > nbr.delta) continue;
-      sum += test::distance_to_mesh(s.shape, r.P.row(i).transpose()) / nbr.delta;
-      ++cnt;
-    }
-    return sum / static_cast<double>(cnt);
-  };
   DenoiseParams dp;
   dp.max_offset_noise = 0;  // (the default is 6)
   const DenoiseResult free = denoise(s.cloud.P, nbr.nb, nbr.delta, dp);
@@ -127,7 +124,8 @@ TEST(Denoise, OffsetCapKeepsCleanPointsInPlaceAndLeavesNoisyOnesAlone) {
   EXPECT_GT(capped.offsets_capped, 0u);
   // Measured (12K points, seed 6): 0.0338 delta without the cap, below 1e-5 with it (the balls of
   // a clean cube are exactly planar, so the estimate is ~0 and 11994 of the 12000 offsets are cut).
-  const double f = near_edge_offset(free), c = near_edge_offset(capped);
+  std::size_t cnt = 0;
+  const double f = near_edge_offset(s, nbr.delta, free.P, cnt), c = near_edge_offset(s, nbr.delta, capped.P, cnt);
   EXPECT_GT(f, 0.01);
   EXPECT_LT(c, 1e-4);
   // A given estimate is used as is.
