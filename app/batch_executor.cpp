@@ -114,6 +114,7 @@ json execute_case(const batch::Case& c, const std::string& case_dir, Consolidati
 std::string case_executor_version(const batch::Case& c) {
   std::string v = kExecutorVersion;
   if (c.method.consolidation == "rfeps") v += std::string("/") + kRfepsConsolidationVersion;
+  if (c.method.reconstruction == "rpd" || c.method.reconstruction == "rvd") v += std::string("/") + kDualRepairVersion;
   return v;
 }
 

@@ -33,8 +33,13 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// 4: the noise-adaptive radius (neighbourhood.noisy_radius 3) and step 1's offsets capped at 6
 /// estimated noise sigmas (denoise.max_offset_noise 6).
 inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-4";
+/// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
+/// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of
+/// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before.
+inline constexpr const char* kDualRepairVersion = "dual-repair-2";
 /// The executor version recorded for case `c`: kExecutorVersion, plus "/" and
-/// kRfepsConsolidationVersion when `c` consolidates with rfeps.
+/// kRfepsConsolidationVersion when `c` consolidates with rfeps, plus "/" and kDualRepairVersion
+/// when it reconstructs with rpd or rvd.
 std::string case_executor_version(const batch::Case& c);
 
 /// Seed of the surface sampling of a case: the case seed itself, so `rfeps sample --seed S`

@@ -81,6 +81,7 @@ nlohmann::json stats_json(const pipeline::ReconstructionResult& r, const pipelin
         {"holes_filled", s.holes_filled},
         {"hole_faces_added", s.hole_faces_added},
         {"holes_unfilled", s.holes_unfilled},
+        {"holes_ear_clipped", s.holes_ear_clipped},
         {"components_flipped", s.components_flipped},
         {"rounds", s.rounds}}},
       {"check",

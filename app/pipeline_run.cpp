@@ -93,7 +93,8 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     out["times"].update({{"spr", r.spr_seconds}, {"rpd", r.rpd_seconds}, {"repair", r.repair_seconds},
                          {"feature_lines", r.feature_seconds}, {"reconstruction", r.total_seconds}});
     out["reconstruction"] = {{"valid", r.valid}, {"faces_changed_by_repair", r.repair.changes()},
-                             {"holes_unfilled", r.repair.holes_unfilled}, {"feature_lines", r.features.size()},
+                             {"holes_unfilled", r.repair.holes_unfilled},
+                             {"holes_ear_clipped", r.repair.holes_ear_clipped}, {"feature_lines", r.features.size()},
                              {"delta", r.delta}};
   } else if (rm == "spr") {
     const double delta = cfg.reconstruction.resolved_delta(consolidated.P);  // as pipeline::reconstruct

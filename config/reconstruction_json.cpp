@@ -47,6 +47,8 @@ void visit(IO& r, pipeline::ReconstructionParams& p) {
     s.integer("max_rounds", p.repair.max_rounds);
     s.number("min_component_fraction", p.repair.min_component_fraction);
     s.boolean("fill_holes", p.repair.fill_holes);
+    s.integer("max_cubic_loop_edges", p.repair.max_cubic_loop_edges);
+    s.boolean("long_loops_delaunay_first", p.repair.long_loops_delaunay_first);
   });
   section(r, "feature_lines", [&](IO& s) {
     s.number("dihedral_min_deg", p.features.dihedral_min_deg);

@@ -14,7 +14,10 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cmath>
 #include <numeric>
+#include <queue>
+#include <tuple>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -27,6 +30,9 @@ void RepairParams::validate() const {
   if (!(min_component_fraction >= 0.0 && min_component_fraction < 1.0))
     throw InvalidInputError("repair parameters: min_component_fraction must be in [0, 1), got " +
                             std::to_string(min_component_fraction));
+  if (max_cubic_loop_edges < -1 || (max_cubic_loop_edges >= 0 && max_cubic_loop_edges < 3))
+    throw InvalidInputError("repair parameters: max_cubic_loop_edges must be -1 (no limit) or at least 3, got " +
+                            std::to_string(max_cubic_loop_edges));
 }
 
 namespace {
@@ -282,8 +288,80 @@ void remove_small_components(std::vector<Face>& F, double fraction, RepairStats&
   compact(F, dead);
 }
 
+/// Corner angle of the face of halfedge `g` (which points to v) at v.
+double corner_angle(const SM& sm, SM::Halfedge_index g) {
+  const auto& v = sm.point(sm.target(g));
+  const auto& a = sm.point(sm.source(g));
+  const auto& b = sm.point(sm.target(sm.next(g)));
+  const Eigen::Vector3d e1(a.x() - v.x(), a.y() - v.y(), a.z() - v.z());
+  const Eigen::Vector3d e2(b.x() - v.x(), b.y() - v.y(), b.z() - v.z());
+  return std::atan2(e1.cross(e2).norm(), e1.dot(e2));
+}
+
+/// Angle of the hole at border vertex v: 2 pi minus the corner angles of the faces around v.
+double hole_angle(const SM& sm, SM::Vertex_index v) {
+  double sum = 0;
+  for (auto g : CGAL::halfedges_around_target(sm.halfedge(v), sm))
+    if (!sm.is_border(g)) sum += corner_angle(sm, g);
+  return 2 * M_PI - sum;
+}
+
+/// Closes the hole bounded by border halfedge `h` by ear clipping, without new vertices: the ear
+/// (a, b, c) at the loop vertex b with the smallest hole angle first; an ear whose chord (a, c)
+/// is already an edge, or that Surface_mesh refuses, is skipped until a neighbour changes.
+/// Appends the faces it adds to `added`; returns false when it got stuck with the hole still open.
+bool clip_ears(SM& sm, SM::Halfedge_index h, std::vector<SM::Face_index>& added) {
+  std::vector<SM::Vertex_index> ring;
+  for (auto g = h;;) {
+    ring.push_back(sm.source(g));
+    g = sm.next(g);
+    if (g == h) break;
+  }
+  const int n = static_cast<int>(ring.size());
+  if (n < 3) return false;
+  std::vector<int> prev(static_cast<std::size_t>(n)), next(static_cast<std::size_t>(n)),
+      stamp(static_cast<std::size_t>(n), 0);
+  for (int i = 0; i < n; ++i) {
+    prev[static_cast<std::size_t>(i)] = (i + n - 1) % n;
+    next[static_cast<std::size_t>(i)] = (i + 1) % n;
+  }
+  using Item = std::tuple<double, int, int>;  // hole angle, ring index, stamp
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  for (int i = 0; i < n; ++i) heap.emplace(hole_angle(sm, ring[static_cast<std::size_t>(i)]), i, 0);
+  std::vector<char> gone(static_cast<std::size_t>(n), 0);
+  int left = n;
+  while (left > 3 && !heap.empty()) {
+    const auto [angle, i, st] = heap.top();
+    heap.pop();
+    const auto ui = static_cast<std::size_t>(i);
+    if (gone[ui] || st != stamp[ui]) continue;
+    const int ip = prev[ui], in = next[ui];
+    const auto a = ring[static_cast<std::size_t>(ip)], b = ring[ui], c = ring[static_cast<std::size_t>(in)];
+    if (sm.halfedge(a, c) != SM::null_halfedge() || sm.halfedge(c, a) != SM::null_halfedge()) continue;
+    const auto f = sm.add_face(a, b, c);
+    if (f == SM::null_face()) continue;
+    added.push_back(f);
+    gone[ui] = 1;
+    --left;
+    next[static_cast<std::size_t>(ip)] = in;
+    prev[static_cast<std::size_t>(in)] = ip;
+    for (int j : {ip, in}) {
+      const auto uj = static_cast<std::size_t>(j);
+      heap.emplace(hole_angle(sm, ring[uj]), j, ++stamp[uj]);
+    }
+  }
+  if (left != 3) return false;
+  int i = 0;
+  while (gone[static_cast<std::size_t>(i)]) ++i;
+  const auto ui = static_cast<std::size_t>(i);
+  const auto f = sm.add_face(ring[static_cast<std::size_t>(prev[ui])], ring[ui], ring[static_cast<std::size_t>(next[ui])]);
+  if (f == SM::null_face()) return false;
+  added.push_back(f);
+  return true;
+}
+
 /// Step 4: fills every boundary loop; returns the number of loops that were found.
-int fill_holes(const Points& V, std::vector<Face>& F, RepairStats& st) {
+int fill_holes(const Points& V, std::vector<Face>& F, const RepairParams& params, RepairStats& st) {
   SM sm;
   std::unordered_map<int, SM::Vertex_index> vmap;
   std::vector<int> back;
@@ -301,6 +379,7 @@ int fill_holes(const Points& V, std::vector<Face>& F, RepairStats& st) {
   // Faces Surface_mesh refuses (would be non-manifold) count as removed; their holes get filled.
   st.nonmanifold_vertex_faces_removed += static_cast<int>(rejected.size());
   std::vector<SM::Halfedge_index> loops;
+  std::vector<std::size_t> lengths;
   {
     std::vector<char> seen(sm.number_of_halfedges(), 0);
     std::size_t largest = 0, total = 0;
@@ -314,16 +393,34 @@ int fill_holes(const Points& V, std::vector<Face>& F, RepairStats& st) {
         ++len;
         g = sm.next(g);
       } while (g != h);
+      lengths.push_back(len);
       largest = std::max(largest, len);
       total += len;
     }
     log_info("repair: ", loops.size(), " boundary loops, ", total, " boundary edges, largest loop ", largest);
   }
   int unfilled = 0;
-  for (auto h : loops) {
+  for (std::size_t l = 0; l < loops.size(); ++l) {
+    const auto h = loops[l];
     if (!sm.is_border(h)) continue;  // closed meanwhile by an earlier fill
     std::vector<SM::Face_index> added;
-    PMP::triangulate_hole(sm, h, std::back_inserter(added));
+    // Loop lengths are those of the walk above; a fill only closes loops, so a loop still open is
+    // the one measured.
+    const bool long_loop =
+        params.max_cubic_loop_edges >= 0 && lengths[l] > static_cast<std::size_t>(params.max_cubic_loop_edges);
+    if (long_loop) {
+      if (params.long_loops_delaunay_first)
+        PMP::triangulate_hole(sm, h, std::back_inserter(added), CGAL::parameters::do_not_use_cubic_algorithm(true));
+      if (added.empty()) {
+        ++st.holes_ear_clipped;
+        if (!clip_ears(sm, h, added)) {
+          st.hole_faces_added += static_cast<int>(added.size());  // partly filled, still open
+          added.clear();
+        }
+      }
+    } else {
+      PMP::triangulate_hole(sm, h, std::back_inserter(added));
+    }
     if (added.empty()) {
       ++unfilled;
     } else {
@@ -332,6 +429,7 @@ int fill_holes(const Points& V, std::vector<Face>& F, RepairStats& st) {
     }
   }
   st.holes_unfilled = unfilled;  // loops still open after this round
+  if (unfilled > 0) log_info("repair: ", unfilled, " boundary loops left open this round");
   F.clear();
   for (auto fd : sm.faces()) {
     Face f;
@@ -397,7 +495,7 @@ RepairStats repair_mesh(TriangleMesh& mesh, const RepairParams& params) {
     remove_small_components(F, params.min_component_fraction, st);
     int loops = 0;
     // Surface_mesh is only built when there is a boundary to fill (the common case has none).
-    if (params.fill_holes && (boundary > 0 || F.size() != before)) loops = fill_holes(mesh.V, F, st);
+    if (params.fill_holes && (boundary > 0 || F.size() != before)) loops = fill_holes(mesh.V, F, params, st);
     if (!removed && loops == 0) break;
     if (!params.fill_holes) break;
   }

@@ -14,7 +14,12 @@
 ///  3. remove components with fewer faces than a fraction of the largest one;
 ///  4. fill every boundary loop with CGAL::Polygon_mesh_processing::triangulate_hole (Liepa's
 ///     minimal-area/dihedral triangulation on the boundary vertices only: no new vertices, so
-///     every vertex stays an input point; existing edges are never duplicated);
+///     every vertex stays an input point; existing edges are never duplicated). CGAL searches the
+///     3D Delaunay triangulation of the loop's vertices first and falls back to the search over all
+///     triangulations, cubic in the loop length. Loops longer than `max_cubic_loop_edges` (the
+///     2000-edge loops of some baselines' duals took CGAL up to 50 minutes a case) are closed by
+///     ear clipping instead: the vertex with the smallest hole angle (2 pi minus the corner angles
+///     of its faces) first, skipping ears whose chord is already an edge;
 ///  5. repeat 1-4 until valid or `max_rounds` is reached;
 ///  6. flip components whose enclosed volume is negative unless they nest inside another component.
 /// Every removal and addition is counted in RepairStats.
@@ -31,6 +36,17 @@ struct RepairParams {
   double min_component_fraction = 0.01;
   /// Fill the holes left by the removals (off: the result keeps its boundaries, and says so).
   bool fill_holes = true;
+  /// Boundary loops with more edges than this are closed by ear clipping, not by CGAL (a loop the
+  /// clipping cannot finish stays partly open and is counted in `holes_unfilled`). -1: no limit,
+  /// CGAL fills every loop (the behaviour of executor versions without "dual-repair-2").
+  /// Measured on EAR+RVD of the wedge120 (50K points, EAR's 200K; 1111 loops, the largest 2432
+  /// edges): clean 785 s -> 8 s, F1 0.720 -> 0.737, NC 0.896 -> 0.923, CD equal; 0.25% noise
+  /// 2921 s -> 8 s, F1 0.711 -> 0.743.
+  int max_cubic_loop_edges = 300;
+  /// Long loops first try CGAL's triangulation in the 3D Delaunay search space of their vertices
+  /// (without the cubic fallback), then the ear clipping. Off by default: on the two cases above
+  /// it gave F1 0.703 / 0.708 and NC 0.918 / 0.908, its faces running along thin holes.
+  bool long_loops_delaunay_first = false;
   /// Throws InvalidInputError naming the offending field.
   void validate() const;
 };
@@ -48,6 +64,7 @@ struct RepairStats {
   int holes_filled = 0;                    ///< boundary loops triangulated
   int hole_faces_added = 0;                ///< faces created by hole filling
   int holes_unfilled = 0;                  ///< boundary loops the hole filler could not close
+  int holes_ear_clipped = 0;               ///< long loops handed to the ear-clipping fallback
   int components_flipped = 0;              ///< components whose orientation was reversed
   int rounds = 0;                          ///< remove/fill rounds run
   /// Number of faces removed or added in total (0 = the dual was already valid).

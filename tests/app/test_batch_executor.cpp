@@ -76,11 +76,18 @@ TEST_F(Executor, BuiltinShapeSamplesWithTheSeedsOfRfepsSample) {
   EXPECT_GT(r["times"]["t1"].get<double>(), 0.0);
   const batch::Executor ex = make_case_executor();
   EXPECT_EQ(ex.version, kExecutorVersion);
-  // rfeps consolidation cases carry the version of its defaults; the other methods do not.
-  EXPECT_EQ(ex.version_of(cs[0]), std::string(kExecutorVersion) + "/" + kRfepsConsolidationVersion);
-  batch::Case other = cs[0];
-  other.method.consolidation = "ear";
-  EXPECT_EQ(ex.version_of(other), kExecutorVersion);
+  // rfeps consolidation cases carry the version of its defaults, rpd/rvd cases that of the dual's
+  // repair; the other methods neither.
+  batch::Case c = cs[0];
+  c.method.reconstruction = "spr";
+  EXPECT_EQ(ex.version_of(c), std::string(kExecutorVersion) + "/" + kRfepsConsolidationVersion);
+  c.method.reconstruction = "rpd";
+  EXPECT_EQ(ex.version_of(c), std::string(kExecutorVersion) + "/" + kRfepsConsolidationVersion + "/" + kDualRepairVersion);
+  c.method.consolidation = "ear";
+  c.method.reconstruction = "rvd";
+  EXPECT_EQ(ex.version_of(c), std::string(kExecutorVersion) + "/" + kDualRepairVersion);
+  c.method.reconstruction = "gd";
+  EXPECT_EQ(ex.version_of(c), kExecutorVersion);
 }
 
 TEST_F(Executor, MeshFileWithAbcFeaturesOrDihedralFallback) {

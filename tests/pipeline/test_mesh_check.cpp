@@ -4,6 +4,10 @@
 #include "recon_fixtures.h"
 
 #include "core/errors.h"
+#include "gt/shapes.h"
+
+#include <algorithm>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -116,6 +120,92 @@ TEST(MeshRepair, FillsAHoleWithoutNewVertices) {
   EXPECT_EQ(st.hole_faces_added, 2);
 }
 
+namespace {
+
+/// The unit box [0,1]^3 with 100 x 100 quads a face, without the faces whose centroid `cut`
+/// selects; returns the removed faces' area in `removed_area`.
+template <class Cut>
+TriangleMesh box_with_hole(Cut cut, double& removed_area, int& loop_edges) {
+  TriangleMesh m = gt::make_box(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), 100).mesh;
+  std::vector<Eigen::Index> keep;
+  removed_area = 0;
+  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
+    const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+    if (cut((a + b + c) / 3.0)) removed_area += 0.5 * (b - a).cross(c - a).norm();
+    else keep.push_back(f);
+  }
+  Faces F(static_cast<Eigen::Index>(keep.size()), 3);
+  for (std::size_t i = 0; i < keep.size(); ++i) F.row(static_cast<Eigen::Index>(i)) = m.F.row(keep[i]);
+  m.F = F;
+  loop_edges = check_mesh(m).boundary_edges;
+  return m;
+}
+
+}  // namespace
+
+TEST(MeshRepair, EarClipsALongPlanarLoopExactly) {
+  // A disc of radius 0.4 cut out of the top face: one loop of ~400 edges, over the cubic limit.
+  double removed = 0;
+  int loop = 0;
+  TriangleMesh m = box_with_hole([](const Eigen::Vector3d& c) { return c.z() > 0.999 && (c.head<2>() - Eigen::Vector2d(0.5, 0.5)).norm() < 0.4; },
+                                 removed, loop);
+  ASSERT_GT(loop, 300);
+  const auto nf = m.F.rows();
+  RepairParams p;
+  p.long_loops_delaunay_first = false;  // straight to the ear clipping
+  const RepairStats st = repair_mesh(m, p);
+  EXPECT_TRUE(check_mesh(m).valid());
+  EXPECT_EQ(m.V.rows(), 101 * 101 * 6 - 12 * 99 - 16);  // no vertex added (the grid's shared vertices)
+  EXPECT_EQ(st.holes_ear_clipped, 1);
+  EXPECT_EQ(st.holes_filled, 1);
+  EXPECT_EQ(st.holes_unfilled, 0);
+  ASSERT_EQ(m.F.rows(), nf + loop - 2);  // a triangulated simple polygon of `loop` vertices
+  // The added faces tile the removed disc exactly: same area, all facing +z (no fold).
+  double area = 0;
+  for (Eigen::Index f = nf; f < m.F.rows(); ++f) {
+    const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    EXPECT_GT(n.z(), 0.0);
+    area += 0.5 * n.norm();
+  }
+  EXPECT_NEAR(area, removed, 1e-9 * removed);
+}
+
+TEST(MeshRepair, LongLoopAcrossAnEdgeClosesNearTheSurface) {
+  // A strip 0.06 wide along the edge x = 1, z = 1 (both faces): one loop of 172 edges bent over
+  // the edge, over a cubic limit of 100.
+  double removed = 0;
+  int loop = 0;
+  auto strip = [](const Eigen::Vector3d& c) { return c.x() > 0.97 && c.z() > 0.97 && c.y() > 0.1 && c.y() < 0.9; };
+  for (const bool delaunay_first : {false, true}) {
+    TriangleMesh m = box_with_hole(strip, removed, loop);
+    ASSERT_GT(loop, 100);
+    const auto nf = m.F.rows();
+    RepairParams p;
+    p.max_cubic_loop_edges = 100;
+    p.long_loops_delaunay_first = delaunay_first;
+    const RepairStats st = repair_mesh(m, p);
+    EXPECT_TRUE(check_mesh(m).valid()) << delaunay_first;
+    EXPECT_EQ(st.holes_unfilled, 0);
+    EXPECT_EQ(st.holes_filled, 1);
+    if (!delaunay_first) {
+      EXPECT_EQ(st.holes_ear_clipped, 1);
+    }
+    // Every added face stays within the strip: its centroid is within 0.03 of the removed band's
+    // surface; the ear clipping's faces also span no more than the strip (edges below 0.1, the
+    // strip's width across the edge being 0.03 sqrt 2 plus a grid step; CGAL's Delaunay search
+    // gives faces along the strip up to 0.25 long).
+    for (Eigen::Index f = nf; f < m.F.rows(); ++f) {
+      const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
+      const Eigen::Vector3d g = (a + b + c) / 3.0;
+      EXPECT_LT(std::max({(1.0 - g.x()), (1.0 - g.z())}), 0.031) << delaunay_first;
+      if (!delaunay_first) {
+        EXPECT_LT(std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()}), 0.1);
+      }
+    }
+  }
+}
+
 TEST(MeshRepair, RemovesFinAndFlippedFaceThenCloses) {
   TriangleMesh m = test::icosphere(2);
   const auto nf = m.F.rows();
@@ -153,6 +243,13 @@ TEST(MeshRepair, RejectsBadParams) {
   p = RepairParams{};
   p.min_component_fraction = 1.5;
   EXPECT_THROW(repair_mesh(m, p), InvalidInputError);
+  for (int bad : {-2, 0, 2}) {
+    p = RepairParams{};
+    p.max_cubic_loop_edges = bad;
+    EXPECT_THROW(repair_mesh(m, p), InvalidInputError) << bad;
+  }
+  p.max_cubic_loop_edges = -1;
+  EXPECT_NO_THROW(repair_mesh(m, p));
 }
 
 TEST(MeshRepair, FlipsAwayACollinearSliver) {
