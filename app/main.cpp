@@ -1,5 +1,6 @@
 // rfeps: the command-line front end. Errors go to stderr with a non-zero exit code.
 #include "app/commands.h"
+#include "core/allocator.h"
 #include "core/log.h"
 
 #include <exception>
@@ -7,6 +8,7 @@
 #include <vector>
 
 int main(int argc, char** argv) {
+  rfeps::tune_allocator();
   CLI::App app{"rfeps: feature-line equipped surface reconstruction from noisy point clouds "
                "(Xu et al., ACM TOG 41(6), 2022), with evaluation and benchmarking"};
   app.require_subcommand(1);

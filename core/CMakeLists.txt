@@ -2,6 +2,7 @@ add_library(rfeps_core
   types.cpp
   mesh_topology.cpp
   spatial_order.cpp
+  allocator.cpp
   knn.cpp
   spacing.cpp
   normalize.cpp

@@ -40,16 +40,16 @@ DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, do
   if (nb.size() != static_cast<std::size_t>(P.rows()))
     throw InvalidInputError("denoise: the neighbourhoods do not match the points");
   if (!(delta > 0)) throw InvalidInputError("denoise: delta must be > 0");
-  const ReverseEntries rev = transpose_neighbourhoods(nb);
-  rev_offset_ = rev.offset;
-  rev_entry_ = rev.entry;
   const Eigen::Index n = P.rows();
+  // q_ is kept relative to the centroid: the gather below forms sum A_i q_i - (sum A_i) q_j,
+  // whose cancellation grows with |q| / delta.
+  origin_ = n > 0 ? Eigen::RowVector3d(P.colwise().mean()) : Eigen::RowVector3d::Zero();
   n_.resize(n, 3);
   q_.resize(n, 3);
   gq_own_.resize(n, 3);
   gn_.resize(n, 3);
   trig_.resize(n, 4);
-  w_.resize(3 * nb.index.size());
+  amat_.resize(n, 9);
   f_.resize(static_cast<std::size_t>(n));
   keep_.assign(nb.index.size(), 1);
   kept_.resize(static_cast<std::size_t>(n));
@@ -71,6 +71,22 @@ DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, do
     double k = 0;
     for (std::size_t e = nb.offset[s]; e < nb.offset[s + 1]; ++e) k += keep_[e];
     kept_[s] = k;
+  }
+  // The owners of the kept entries naming each point, in the order of the transposed
+  // neighbourhoods (fixed: the gradient's gather does not depend on the thread count).
+  const ReverseEntries rev = transpose_neighbourhoods(nb);
+  std::vector<int> owner(nb.index.size());
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (std::size_t e = nb.offset[static_cast<std::size_t>(i)]; e < nb.offset[static_cast<std::size_t>(i) + 1]; ++e)
+      owner[e] = static_cast<int>(i);
+  rev_offset_.assign(static_cast<std::size_t>(n) + 1, 0);
+  rev_owner_.clear();
+  rev_owner_.reserve(rev.entry.size());
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const auto s = static_cast<std::size_t>(j);
+    for (std::size_t t = rev.offset[s]; t < rev.offset[s + 1]; ++t)
+      if (keep_[rev.entry[t]]) rev_owner_.push_back(owner[rev.entry[t]]);
+    rev_offset_[s + 1] = rev_owner_.size();
   }
 }
 
@@ -97,13 +113,16 @@ void DenoiseObjective::decode(const Eigen::VectorXd& x, Points& P_out, Points& N
   }
 }
 
-// Gradient derivation (f_i = c_i ||g_i||^2, g_i = M_i n_i = sum_j a_ij d_ij, d_ij = q_i - q_j,
-// a_ij = d_ij . n_i, b_ij = d_ij . g_i):
-//   df_i = 2 c_i sum_j dd_ij . (b_ij n_i + a_ij g_i) + 2 c_i dn_i . (M_i g_i),
-// with dd_ij = dq_i - dq_j and q_i = p_i + delta x_i n_i. The per-entry vectors
-// w_ij = 2 c_i (b_ij n_i + a_ij g_i) are added to point i and subtracted from point j; the
-// subtraction is gathered through the transposed neighbourhoods, in a fixed order, so the result
-// does not depend on the number of threads.
+// Gradient derivation (f_i = c_i ||g_i||^2, g_i = M_i n_i = C_i n_i with C_i = sum_j d_ij d_ij^T
+// over the kept entries, d_ij = q_i - q_j, q_i = p_i + delta x_i n_i):
+//   df_i = 2 c_i sum_j dd_ij . (b_ij n_i + a_ij g_i) + 2 c_i dn_i . (C_i g_i),
+// with a_ij = d_ij . n_i, b_ij = d_ij . g_i and dd_ij = dq_i - dq_j. The vector of entry (i, j),
+// 2 c_i (b_ij n_i + a_ij g_i) = A_i d_ij with the symmetric A_i = 2 c_i (n_i g_i^T + g_i n_i^T),
+// is added to point i (A_i sum_j d_ij) and subtracted from point j; point j gathers the A_i and
+// A_i q_i of the points naming it (A_i (q_i - q_j) summed = sum A_i q_i - (sum A_i) q_j), through
+// the transposed neighbourhoods in a fixed order, so the result does not depend on the number
+// of threads. Per point i that is one pass over its neighbours and 9 numbers stored, instead of
+// 3 numbers per neighbourhood entry.
 double DenoiseObjective::operator()(const Eigen::VectorXd& x, Eigen::VectorXd* grad) {
   const Eigen::Index n = P_.rows();
   const bool paper = params_.scaling == DenoiseScaling::Paper;
@@ -120,46 +139,46 @@ double DenoiseObjective::operator()(const Eigen::VectorXd& x, Eigen::VectorXd* g
     n_(i, 1) = su * sv;
     n_(i, 2) = cu;
     const double e = delta_ * x(3 * i);
-    for (int c = 0; c < 3; ++c) q_(i, c) = P_(i, c) + e * n_(i, c);
+    for (int c = 0; c < 3; ++c) q_(i, c) = (P_(i, c) - origin_(c)) + e * n_(i, c);
   }
-#pragma omp parallel
-  {
-    std::vector<Eigen::Vector3d> dbuf;  // d_ij of the kept entries of point i (one gather of q_j)
-#pragma omp for schedule(dynamic, 512)
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const auto s = static_cast<std::size_t>(i);
-      const std::size_t b0 = nb_.offset[s], b1 = nb_.offset[s + 1];
-      const Eigen::Vector3d qi = q_.row(i).transpose(), ni = n_.row(i).transpose();
-      dbuf.resize(b1 - b0);
-      Eigen::Vector3d g = Eigen::Vector3d::Zero();
-      for (std::size_t e = b0; e < b1; ++e) {
-        if (!keep_[e]) continue;
-        const Eigen::Vector3d d = qi - q_.row(nb_.index[e]).transpose();
-        dbuf[e - b0] = d;
-        g += d.dot(ni) * d;
-      }
-      const double k = std::max(1.0, kept_[s]);
-      const double c = paper ? 1.0 : 1.0 / (k * k * d2 * d2);
-      f_[s] = c * g.squaredNorm();
-      if (!grad) continue;
-      Eigen::Vector3d own = Eigen::Vector3d::Zero(), mg = Eigen::Vector3d::Zero();
-      for (std::size_t e = b0; e < b1; ++e) {
-        if (!keep_[e]) {
-          w_[3 * e] = w_[3 * e + 1] = w_[3 * e + 2] = 0;
-          continue;
-        }
-        const Eigen::Vector3d& d = dbuf[e - b0];
-        const double a = d.dot(ni), b = d.dot(g);
-        const Eigen::Vector3d w = 2.0 * c * (b * ni + a * g);
-        w_[3 * e] = w.x();
-        w_[3 * e + 1] = w.y();
-        w_[3 * e + 2] = w.z();
-        own += w;
-        mg += b * d;
-      }
-      gq_own_.row(i) = own.transpose();
-      gn_.row(i) = (2.0 * c * mg).transpose();
+#pragma omp parallel for schedule(dynamic, 512)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto s = static_cast<std::size_t>(i);
+    const std::size_t b0 = nb_.offset[s], b1 = nb_.offset[s + 1];
+    const double qx = q_(i, 0), qy = q_(i, 1), qz = q_(i, 2);
+    const double nx = n_(i, 0), ny = n_(i, 1), nz = n_(i, 2);
+    double cxx = 0, cxy = 0, cxz = 0, cyy = 0, cyz = 0, czz = 0, sx = 0, sy = 0, sz = 0, gx = 0, gy = 0, gz = 0;
+    for (std::size_t e = b0; e < b1; ++e) {
+      if (!keep_[e]) continue;
+      const auto j = static_cast<Eigen::Index>(nb_.index[e]);
+      const double dx = qx - q_(j, 0), dy = qy - q_(j, 1), dz = qz - q_(j, 2);
+      cxx += dx * dx;
+      cxy += dx * dy;
+      cxz += dx * dz;
+      cyy += dy * dy;
+      cyz += dy * dz;
+      czz += dz * dz;
+      sx += dx;
+      sy += dy;
+      sz += dz;
+      const double a = dx * nx + dy * ny + dz * nz;  // g_i summed term by term: C_i n_i would lose
+      gx += a * dx;                                  // the digits of a ~ 0 on clean planes
+      gy += a * dy;
+      gz += a * dz;
     }
+    Eigen::Matrix3d C;
+    C << cxx, cxy, cxz, cxy, cyy, cyz, cxz, cyz, czz;
+    const Eigen::Vector3d ni = n_.row(i).transpose();
+    const Eigen::Vector3d g(gx, gy, gz);
+    const double k = std::max(1.0, kept_[s]);
+    const double c = paper ? 1.0 : 1.0 / (k * k * d2 * d2);
+    f_[s] = c * g.squaredNorm();
+    if (!grad) continue;
+    const Eigen::Matrix3d A = 2.0 * c * (ni * g.transpose() + g * ni.transpose());
+    const Eigen::Vector3d qi(qx, qy, qz), Aq = A * qi;
+    amat_.row(i) << A(0, 0), A(0, 1), A(0, 2), A(1, 1), A(1, 2), A(2, 2), Aq.x(), Aq.y(), Aq.z();
+    gq_own_.row(i) = (A * Eigen::Vector3d(sx, sy, sz)).transpose();
+    gn_.row(i) = (2.0 * c * (C * g)).transpose();
   }
   double f = 0;
   for (double v : f_) f += v;
@@ -171,11 +190,12 @@ double DenoiseObjective::operator()(const Eigen::VectorXd& x, Eigen::VectorXd* g
 #pragma omp parallel for schedule(static)
   for (Eigen::Index j = 0; j < n; ++j) {
     const auto s = static_cast<std::size_t>(j);
-    Eigen::Vector3d gq = gq_own_.row(j).transpose();
-    for (std::size_t t = rev_offset_[s]; t < rev_offset_[s + 1]; ++t) {
-      const std::size_t e = rev_entry_[t];
-      gq -= Eigen::Vector3d(w_[3 * e], w_[3 * e + 1], w_[3 * e + 2]);
-    }
+    Eigen::Matrix<double, 9, 1> sum = Eigen::Matrix<double, 9, 1>::Zero();
+    for (std::size_t t = rev_offset_[s]; t < rev_offset_[s + 1]; ++t) sum += amat_.row(rev_owner_[t]).transpose();
+    Eigen::Matrix3d As;
+    As << sum(0), sum(1), sum(2), sum(1), sum(3), sum(4), sum(2), sum(4), sum(5);
+    const Eigen::Vector3d qj = q_.row(j).transpose();
+    const Eigen::Vector3d gq = gq_own_.row(j).transpose() - sum.tail<3>() + As * qj;
     const Eigen::Vector3d nj = n_.row(j).transpose();
     const double eps = delta_ * x(3 * j);
     const Eigen::Vector3d gn = gn_.row(j).transpose() + eps * gq;

@@ -170,12 +170,15 @@ class DenoiseObjective {
  private:
   const Points& P_;
   const Neighbourhoods& nb_;
-  std::vector<std::size_t> rev_offset_, rev_entry_;
+  std::vector<std::size_t> rev_offset_;  // per point j: its range in rev_owner_
+  std::vector<int> rev_owner_;           // the points i whose kept entries name j, in entry order
   double delta_;
   DenoiseParams params_;
+  Eigen::RowVector3d origin_;  // q_ is relative to it (the centroid of P)
   Points n_, q_, gq_own_, gn_;
   Eigen::Matrix<double, Eigen::Dynamic, 4, Eigen::RowMajor> trig_;  // sin u, cos u, sin v, cos v
-  std::vector<double> w_;  // 3 per neighbourhood entry
+  // Per point i: the symmetric A_i = 2 c_i (n_i g_i^T + g_i n_i^T) (6 entries) and A_i q_i.
+  Eigen::Matrix<double, Eigen::Dynamic, 9, Eigen::RowMajor> amat_;
   std::vector<unsigned char> keep_;  // per neighbourhood entry: enters M_i (filter_angle_deg)
   std::vector<double> kept_;         // per point: number of entries kept
   std::vector<double> f_;

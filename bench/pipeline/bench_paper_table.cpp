@@ -10,6 +10,7 @@
 //   + repair (step 7, as reconstruct() times it), Total = consolidate() + reconstruct() on the raw
 //   cloud (includes step 0, the neighbourhoods, and the feature-line extraction, which no row has).
 // Wall time (UseRealTime), milliseconds. Run via scripts/bench_paper_table.sh.
+#include "core/allocator.h"
 #include "config/pipeline_config.h"
 #include "core/normalize.h"
 #include "core/spatial_order.h"
@@ -218,6 +219,7 @@ void Total_pipeline(benchmark::State& st) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  rfeps::tune_allocator();
   std::vector<std::int64_t> sizes = {10000, 30000, 50000, 70000, 100000};
   const char* large = std::getenv("RFEPS_BENCH_LARGE");
   if (large && std::strcmp(large, "1") == 0) sizes.insert(sizes.end(), {250000, 500000, 1000000});

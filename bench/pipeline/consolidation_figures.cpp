@@ -7,6 +7,7 @@
 // supports; amb: -0.5 <= n.g <= 0, see tests/pipeline/orientation_checks.h), edge-zone
 // precision/recall against "within r of a GT edge", and per-stage times. With a 5th argument
 // "hist", each line is followed by the clear flips by distance to the GT curves.
+#include "core/allocator.h"
 #include "config/consolidation_json.h"
 #include "pipeline/consolidate.h"
 #include "gt/shapes.h"
@@ -29,6 +30,7 @@ using rfeps::figures::split;
 }  // namespace
 
 int main(int argc, char** argv) {
+  rfeps::tune_allocator();
   using namespace rfeps;
   const std::size_t n = argc > 1 ? std::stoul(argv[1]) : 50000;
   const auto shapes = split(argc > 2 ? argv[2] : "cube,block,wedge60,wedge120");

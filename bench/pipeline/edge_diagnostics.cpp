@@ -1,6 +1,7 @@
 // Diagnostics of the edge-point generation (paper steps 3-5) on built-in shapes: runs the stages
 // of consolidate() one by one and explains where the inaccurate edge points and the gaps come from.
 //   edge_diagnostics [N] [shapes] [noise levels] [JSON consolidation section]
+#include "core/allocator.h"
 #include "config/consolidation_json.h"
 #include "core/normalize.h"
 #include "gt/shapes.h"
@@ -99,6 +100,7 @@ Eigen::Vector3d edge_foot(const test::AnalyticShape& s, const Eigen::Vector3d& p
 }  // namespace
 
 int main(int argc, char** argv) {
+  rfeps::tune_allocator();
   using namespace rfeps::pipeline;
   const std::size_t N = argc > 1 ? std::stoul(argv[1]) : 50000;
   const auto shapes = split(argc > 2 ? argv[2] : "cube,block");
