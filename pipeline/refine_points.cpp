@@ -53,10 +53,17 @@ RefineObjective::RefineObjective(const Points& P, const Points& N, const Neighbo
         break;
       }
   const ReverseEntries rev = transpose_neighbourhoods(nb);
-  rev_offset_ = rev.offset;
-  rev_entry_ = rev.entry;
-  wi_.assign(nb.index.size(), 0.0);
+  rev_offset_.assign(static_cast<std::size_t>(n) + 1, 0);
+  rev_entry_.clear();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const auto s = static_cast<std::size_t>(j);
+    if (active_[s])
+      for (std::size_t t = rev.offset[s]; t < rev.offset[s + 1]; ++t)
+        if (keep_[rev.entry[t]]) rev_entry_.push_back(rev.entry[t]);
+    rev_offset_[s + 1] = rev_entry_.size();
+  }
   wj_.assign(nb.index.size(), 0.0);
+  gown_.assign(static_cast<std::size_t>(n), 0.0);
   f_.assign(static_cast<std::size_t>(n), 0.0);
   q_.resize(n, 3);
 }
@@ -74,7 +81,7 @@ double RefineObjective::operator()(const Eigen::VectorXd& x, Eigen::VectorXd* gr
     const Eigen::Index i = rows_[static_cast<std::size_t>(r)];
     const auto s = static_cast<std::size_t>(i);
     const Eigen::Vector3d qi = q_.row(i).transpose(), ni = N_.row(i).transpose();
-    double f = 0;
+    double f = 0, gi = 0;
     for (std::size_t e = nb_.offset[s]; e < nb_.offset[s + 1]; ++e) {
       if (!keep_[e]) continue;
       const int j = nb_.index[e];
@@ -82,12 +89,14 @@ double RefineObjective::operator()(const Eigen::VectorXd& x, Eigen::VectorXd* gr
       const double a = d.dot(ni), dd = d.squaredNorm();
       f += dd * a * a;
       if (grad) {
-        const Eigen::Vector3d w = 2.0 * a * a * d + 2.0 * dd * a * ni;
-        wi_[e] = delta_ * w.dot(ni);
-        wj_[e] = -delta_ * w.dot(N_.row(j).transpose());
+        // w.n_i = 2 a^3 + 2 |d|^2 a (n_i unit), summed into point i here; w.n_j is gathered by j.
+        gi += 2.0 * a * (a * a + dd);
+        if (active_[static_cast<std::size_t>(j)])
+          wj_[e] = -delta_ * 2.0 * a * (a * d.dot(N_.row(j).transpose()) + dd * ni.dot(N_.row(j).transpose()));
       }
     }
     f_[s] = f;
+    gown_[s] = delta_ * gi;
   }
   double f = 0;
   for (double v : f_) f += v;
@@ -101,12 +110,8 @@ double RefineObjective::operator()(const Eigen::VectorXd& x, Eigen::VectorXd* gr
       (*grad)(i) = 0;
       continue;
     }
-    for (std::size_t e = nb_.offset[s]; e < nb_.offset[s + 1]; ++e)
-      if (keep_[e]) g += wi_[e];
-    for (std::size_t t = rev_offset_[s]; t < rev_offset_[s + 1]; ++t) {
-      const std::size_t e = rev_entry_[t];
-      if (keep_[e]) g += wj_[e];
-    }
+    g += gown_[s];
+    for (std::size_t t = rev_offset_[s]; t < rev_offset_[s + 1]; ++t) g += wj_[rev_entry_[t]];
     (*grad)(i) = g;
   }
   return f;

@@ -112,8 +112,10 @@ class RefineObjective {
   std::vector<char> keep_;  // per neighbourhood entry: j in Neigh'(i) and the term varies
   std::vector<int> rows_;   // rows i with at least one kept entry
   std::vector<std::uint8_t> active_;
+  // Per active point j: the kept entries (i -> j), in the order of the transposed neighbourhoods.
   std::vector<std::size_t> rev_offset_, rev_entry_;
-  std::vector<double> wi_, wj_;  // per entry: d f_ij / d eps_i and d f_ij / d eps_j
+  std::vector<double> wj_;    // per entry (i -> j) with j active: d f_ij / d x_j
+  std::vector<double> gown_;  // per point i: sum over its kept entries of d f_ij / d x_i
   std::vector<double> f_;
   Points q_;
 };
