@@ -9,8 +9,8 @@ TEST(Allocator, TunesGlibcUnlessOptedOut) {
   ::setenv("RFEPS_DEFAULT_MALLOC", "1", 1);
   EXPECT_FALSE(rfeps::tune_allocator());
   ::setenv("RFEPS_DEFAULT_MALLOC", "0", 1);
-#if defined(__GLIBC__)
-  EXPECT_TRUE(rfeps::tune_allocator());
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
+  EXPECT_TRUE(rfeps::tune_allocator());  // (AddressSanitizer's allocator ignores mallopt)
 #else
   EXPECT_FALSE(rfeps::tune_allocator());
 #endif
