@@ -32,7 +32,12 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// 3: step 1 orients with Patches (min_support 3, agglomerative patch signs) instead of MST.
 /// 4: the noise-adaptive radius (neighbourhood.noisy_radius 3) and step 1's offsets capped at 6
 /// estimated noise sigmas (denoise.max_offset_noise 6).
-inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-4";
+/// 5: the same defaults; steps 1 and 4 compute their gradients in another order (per-point 3x3
+/// matrices in step 1). The results differ by floating-point round-off, which moves the outcome of
+/// the fragile cases: the consolidation figures of the clean and 0.5% cube and block are the same to
+/// 4 digits, but on RFEPS+RPD of CGAL's anchor, fandisk, part and rotor (16 cases) part at 0.5% goes
+/// from CD x1e4 7.31 to 0.28 and rotor clean from 1.44 to 0.78; the others move by up to 0.03 in F1/EF1.
+inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-5";
 /// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
 /// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of
 /// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before.
