@@ -35,8 +35,9 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// 5: the same defaults; steps 1 and 4 compute their gradients in another order (per-point 3x3
 /// matrices in step 1). The results differ by floating-point round-off, which moves the outcome of
 /// the fragile cases: the consolidation figures of the clean and 0.5% cube and block are the same to
-/// 4 digits, but on RFEPS+RPD of CGAL's anchor, fandisk, part and rotor (16 cases) part at 0.5% goes
-/// from CD x1e4 7.31 to 0.28 and rotor clean from 1.44 to 0.78; the others move by up to 0.03 in F1/EF1.
+/// 4 digits, but over the 56 RFEPS+RPD cases of builtin_and_cgal4 CGAL's part at 0.5% goes from CD
+/// x1e4 7.31 to 0.28 (F1 0.633 -> 0.774) and wedge150 at 0.5% from F1 0.350 to 0.548; the others move
+/// by up to 0.06 in EF1 and 0.04 in F1 (README, Results).
 inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-5";
 /// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
 /// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of
