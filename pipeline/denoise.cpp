@@ -74,20 +74,12 @@ DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, do
   }
   // The owners of the kept entries naming each point, in the order of the transposed
   // neighbourhoods (fixed: the gradient's gather does not depend on the thread count).
-  const ReverseEntries rev = transpose_neighbourhoods(nb);
-  std::vector<int> owner(nb.index.size());
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (std::size_t e = nb.offset[static_cast<std::size_t>(i)]; e < nb.offset[static_cast<std::size_t>(i) + 1]; ++e)
-      owner[e] = static_cast<int>(i);
-  rev_offset_.assign(static_cast<std::size_t>(n) + 1, 0);
-  rev_owner_.clear();
-  rev_owner_.reserve(rev.entry.size());
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const auto s = static_cast<std::size_t>(j);
-    for (std::size_t t = rev.offset[s]; t < rev.offset[s + 1]; ++t)
-      if (keep_[rev.entry[t]]) rev_owner_.push_back(owner[rev.entry[t]]);
-    rev_offset_[s + 1] = rev_owner_.size();
-  }
+  const ReverseEntries kept =
+      filter_reverse_entries(transpose_neighbourhoods(nb), [&](std::size_t e) { return keep_[e] != 0; });
+  const std::vector<int> row = entry_rows(nb);
+  rev_offset_ = kept.offset;
+  rev_owner_.resize(kept.entry.size());
+  for (std::size_t t = 0; t < kept.entry.size(); ++t) rev_owner_[t] = row[kept.entry[t]];
 }
 
 Eigen::VectorXd DenoiseObjective::initial_x(const Points& N) const {

@@ -117,4 +117,11 @@ ReverseEntries transpose_neighbourhoods(const Neighbourhoods& nb) {
   return rev;
 }
 
+std::vector<int> entry_rows(const Neighbourhoods& nb) {
+  std::vector<int> rows(nb.index.size());
+  for (std::size_t i = 0; i < nb.size(); ++i)
+    for (std::size_t e = nb.offset[i]; e < nb.offset[i + 1]; ++e) rows[e] = static_cast<int>(i);
+  return rows;
+}
+
 }  // namespace rfeps::pipeline

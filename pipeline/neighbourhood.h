@@ -6,6 +6,9 @@
 #include "core/knn.h"
 #include "core/types.h"
 
+#include <cstddef>
+#include <vector>
+
 namespace rfeps::pipeline {
 
 struct NeighbourhoodParams {
@@ -75,5 +78,22 @@ struct ReverseEntries {
   std::vector<std::size_t> entry;
 };
 ReverseEntries transpose_neighbourhoods(const Neighbourhoods& nb);
+
+/// `rev` restricted to the entries e for which keep(e) holds, each list in the same order.
+template <class Keep>
+ReverseEntries filter_reverse_entries(const ReverseEntries& rev, Keep&& keep) {
+  ReverseEntries out;
+  out.offset.assign(rev.offset.size(), 0);
+  out.entry.reserve(rev.entry.size());
+  for (std::size_t j = 0; j + 1 < rev.offset.size(); ++j) {
+    for (std::size_t t = rev.offset[j]; t < rev.offset[j + 1]; ++t)
+      if (keep(rev.entry[t])) out.entry.push_back(rev.entry[t]);
+    out.offset[j + 1] = out.entry.size();
+  }
+  return out;
+}
+
+/// The point owning each neighbourhood entry: rows[e] = i for every e = (i -> j).
+std::vector<int> entry_rows(const Neighbourhoods& nb);
 
 }  // namespace rfeps::pipeline

@@ -124,9 +124,7 @@ int orient_normals_mst(const Points& P, const Neighbourhoods& nb, Points& N) {
     throw InvalidInputError("orient_normals_mst: P, N and the neighbourhoods differ in size");
   // Symmetric adjacency: the rows of nb plus their transpose (the kNN fallback is asymmetric).
   const ReverseEntries rev = transpose_neighbourhoods(nb);
-  std::vector<int> row_of(nb.index.size());
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t e = nb.offset[i]; e < nb.offset[i + 1]; ++e) row_of[e] = static_cast<int>(i);
+  const std::vector<int> row_of = entry_rows(nb);
 
   std::vector<char> done(n, 0);
   std::vector<int> component(n, -1);
@@ -384,9 +382,7 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
 
   // Symmetric adjacency: the rows of nb plus their transpose (the kNN fallback is asymmetric).
   const ReverseEntries rev = transpose_neighbourhoods(nb);
-  std::vector<int> row_of(nb.index.size());
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t e = nb.offset[i]; e < nb.offset[i + 1]; ++e) row_of[e] = static_cast<int>(i);
+  const std::vector<int> row_of = entry_rows(nb);
   auto for_neighbours = [&](std::size_t u, auto&& fn) {
     for (std::size_t e = nb.offset[u]; e < nb.offset[u + 1]; ++e)
       if (nb.index[e] != static_cast<int>(u)) fn(nb.index[e]);

@@ -52,16 +52,11 @@ RefineObjective::RefineObjective(const Points& P, const Points& N, const Neighbo
         rows_.push_back(static_cast<int>(i));
         break;
       }
-  const ReverseEntries rev = transpose_neighbourhoods(nb);
-  rev_offset_.assign(static_cast<std::size_t>(n) + 1, 0);
-  rev_entry_.clear();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const auto s = static_cast<std::size_t>(j);
-    if (active_[s])
-      for (std::size_t t = rev.offset[s]; t < rev.offset[s + 1]; ++t)
-        if (keep_[rev.entry[t]]) rev_entry_.push_back(rev.entry[t]);
-    rev_offset_[s + 1] = rev_entry_.size();
-  }
+  ReverseEntries kept = filter_reverse_entries(transpose_neighbourhoods(nb), [&](std::size_t e) {
+    return keep_[e] && active_[static_cast<std::size_t>(nb.index[e])];
+  });
+  rev_offset_ = std::move(kept.offset);
+  rev_entry_ = std::move(kept.entry);
   wj_.assign(nb.index.size(), 0.0);
   gown_.assign(static_cast<std::size_t>(n), 0.0);
   f_.assign(static_cast<std::size_t>(n), 0.0);

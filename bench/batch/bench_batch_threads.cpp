@@ -5,7 +5,6 @@
 // (8 cases) is timed for each (jobs, OpenMP threads per case) pair.
 //
 // Run: bench_batch_threads --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
-#include "core/allocator.h"
 #include "batch/cases.h"
 #include "batch/runner.h"
 #include "core/knn.h"
@@ -89,11 +88,4 @@ BENCHMARK(BM_Batch)
     ->UseRealTime()
     ->Iterations(1);
 
-int main(int argc, char** argv) {
-  rfeps::tune_allocator();  // as the rfeps executable does (core/allocator.h)
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+// main(): bench/bench_main.cpp (rfeps::bench_main).

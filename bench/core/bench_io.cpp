@@ -1,6 +1,5 @@
 // Benchmarks of point-cloud I/O: write and read of a PLY with positions, normals and labels
 // (binary little-endian and ASCII), 100K points, into the system temporary folder.
-#include "core/allocator.h"
 #include "core/io.h"
 #include "core/random.h"
 
@@ -58,11 +57,4 @@ BENCHMARK_CAPTURE(BM_read_ply, binary, true)->Arg(100000)->Unit(benchmark::kMill
 BENCHMARK_CAPTURE(BM_write_ply, ascii, false)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_read_ply, ascii, false)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-int main(int argc, char** argv) {
-  rfeps::tune_allocator();  // as the rfeps executable does (core/allocator.h)
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+// main(): bench/bench_main.cpp (rfeps::bench_main).

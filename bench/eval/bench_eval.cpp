@@ -1,7 +1,6 @@
 // Benchmarks of the evaluation module: one full mesh evaluation with METRICS.md's conventions
 // (100K samples a side, CD/F1/NC/ECD/EF1, the GT-vs-GT ceiling, mesh health, OCD/OECD of a 100K
 // point set, `samples` mode) and the Embree closest-point queries.
-#include "core/allocator.h"
 #include "core/random.h"
 #include "eval/closest_point.h"
 #include "eval/metrics.h"
@@ -154,11 +153,4 @@ BENCHMARK(BM_ClosestPointQueries)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  rfeps::tune_allocator();  // as the rfeps executable does (core/allocator.h)
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+// main(): bench/bench_main.cpp (rfeps::bench_main).

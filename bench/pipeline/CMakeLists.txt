@@ -1,12 +1,12 @@
 add_executable(bench_consolidation bench_consolidation.cpp)
-target_link_libraries(bench_consolidation PRIVATE rfeps::pipeline rfeps::gt benchmark::benchmark)
+target_link_libraries(bench_consolidation PRIVATE rfeps::pipeline rfeps::gt benchmark::benchmark rfeps::bench_main)
 
 # Accuracy/timing table of the consolidation on analytic shapes (not a benchmark harness).
 add_executable(consolidation_figures consolidation_figures.cpp)
 target_link_libraries(consolidation_figures PRIVATE rfeps::config rfeps::pipeline rfeps::gt)
 
 add_executable(bench_reconstruction bench_reconstruction.cpp)
-target_link_libraries(bench_reconstruction PRIVATE rfeps::pipeline rfeps::gt rfeps::core benchmark::benchmark benchmark::benchmark_main)
+target_link_libraries(bench_reconstruction PRIVATE rfeps::pipeline rfeps::gt rfeps::core benchmark::benchmark rfeps::bench_main)
 
 # Paper Table tab:time: one family per stage + the whole pipeline over #V (scripts/bench_paper_table.sh).
 add_executable(rfeps_bench_paper_table bench_paper_table.cpp)

@@ -2,7 +2,6 @@
 // points (the paper's Table tab:time setting), clean and at 0.5% noise. Each stage's input is
 // produced once, outside the timed region. Run:
 //   bench_consolidation --benchmark_filter=... [--benchmark_repetitions=5]
-#include "core/allocator.h"
 #include "core/normalize.h"
 #include "pipeline/consolidate.h"
 #include "tests/pipeline/analytic_shapes.h"
@@ -103,11 +102,4 @@ BENCHMARK(BM_Consolidate)
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  rfeps::tune_allocator();  // as the rfeps executable does (core/allocator.h)
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+// main(): bench/bench_main.cpp (rfeps::bench_main).

@@ -270,6 +270,22 @@ TEST(Neighbourhoods, SelfFirstSymmetricAndFallback) {
   for (std::size_t j = 0; j < r.nb.size(); ++j)
     for (std::size_t t = rev.offset[j]; t < rev.offset[j + 1]; ++t)
       ASSERT_EQ(r.nb.index[rev.entry[t]], static_cast<int>(j));
+  // entry_rows: the owner of every entry; filter_reverse_entries: the kept entries, in order.
+  const std::vector<int> rows = entry_rows(r.nb);
+  ASSERT_EQ(rows.size(), r.nb.index.size());
+  for (std::size_t i = 0; i < r.nb.size(); ++i)
+    for (std::size_t e = r.nb.offset[i]; e < r.nb.offset[i + 1]; ++e) ASSERT_EQ(rows[e], static_cast<int>(i));
+  auto odd_owner = [&](std::size_t e) { return rows[e] % 2 == 1; };
+  const ReverseEntries kept = filter_reverse_entries(rev, odd_owner);
+  ASSERT_EQ(kept.offset.size(), rev.offset.size());
+  for (std::size_t j = 0; j < r.nb.size(); ++j) {
+    std::vector<std::size_t> want;
+    for (std::size_t t = rev.offset[j]; t < rev.offset[j + 1]; ++t)
+      if (odd_owner(rev.entry[t])) want.push_back(rev.entry[t]);
+    const std::vector<std::size_t> got(kept.entry.begin() + static_cast<std::ptrdiff_t>(kept.offset[j]),
+                                       kept.entry.begin() + static_cast<std::ptrdiff_t>(kept.offset[j + 1]));
+    ASSERT_EQ(got, want) << j;
+  }
 }
 
 }  // namespace
