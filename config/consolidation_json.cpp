@@ -40,6 +40,8 @@ const std::vector<std::pair<std::string, pipeline::EdgeZoneCost>> kZoneCost = {
     {"weighted_mean", pipeline::EdgeZoneCost::WeightedMean}, {"sum", pipeline::EdgeZoneCost::Sum}};
 const std::vector<std::pair<std::string, pipeline::RegularizationMethod>> kRegMethod = {
     {"transport", pipeline::RegularizationMethod::Transport}, {"kmeans", pipeline::RegularizationMethod::KMeans}};
+const std::vector<std::pair<std::string, pipeline::TargetPick>> kPick = {
+    {"count", pipeline::TargetPick::Count}, {"plane", pipeline::TargetPick::Plane}};
 const std::vector<std::pair<std::string, pipeline::RefineScope>> kScope = {
     {"edge_zone", pipeline::RefineScope::EdgeZone},
     {"near_edge_zone", pipeline::RefineScope::NearEdgeZone},
@@ -80,6 +82,7 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
       o.integer("min_support", p.denoise.patch_orientation.min_support);
     });
     s.boolean("sharp_normals", p.denoise.sharp_normals);
+    s.number("sharp_curvature_f", p.denoise.sharp_curvature_f);
     s.number("filter_angle_deg", p.denoise.filter_angle_deg);
     s.number("max_offset_noise", p.denoise.max_offset_noise);
     s.enumeration("filter_source", p.denoise.filter_source, kFilterSource);
@@ -101,6 +104,8 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
     s.enumeration("method", p.normal_regularization.method, kRegMethod);
     s.number("epsilon", p.normal_regularization.epsilon);
     s.integer("max_iterations", p.normal_regularization.max_iterations);
+    s.enumeration("pick", p.normal_regularization.pick, kPick);
+    s.number("plane_min_fraction", p.normal_regularization.plane_min_fraction);
     s.boolean("refit_near_zone", p.normal_regularization.refit_near_zone);
     s.integer("refit_iterations", p.normal_regularization.refit_iterations);
     s.number("refit_angle_deg", p.normal_regularization.refit_angle_deg);

@@ -96,7 +96,7 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
     rp = refine_points(d.P, nr.N, nbr.nb, nbr.delta, ez.in_zone, params.refine_points);
     nr.N = rp.N;  // refined where refine_points.free_normals, else unchanged
     if (params.renormalize_after_refinement) {
-      Points S = sharp_pca_normals(rp.P, nbr.nb);
+      Points S = sharp_pca_normals(rp.P, nbr.nb, params.denoise.sharp_curvature_f);
       orient_normals_like(nr.N, S);
       for (Eigen::Index i = 0; i < S.rows(); ++i)
         if (!ez.in_zone[static_cast<std::size_t>(i)]) nr.N.row(i) = S.row(i);

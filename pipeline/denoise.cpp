@@ -27,6 +27,8 @@ void DenoiseParams::validate() const {
     throw InvalidInputError("denoise.filter_angle_deg must be in [0, 90)");
   if (!(max_offset_noise >= 0) || !std::isfinite(max_offset_noise))
     throw InvalidInputError("denoise.max_offset_noise must be finite and >= 0");
+  if (!(sharp_curvature_f >= 0) || !std::isfinite(sharp_curvature_f))
+    throw InvalidInputError("denoise.sharp_curvature_f must be finite and >= 0");
   try {
     patch_orientation.validate();
   } catch (const InvalidInputError& e) {
@@ -55,7 +57,7 @@ DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, do
   kept_.resize(static_cast<std::size_t>(n));
   if (params.filter_angle_deg > 0) {
     Points own;
-    if (!filter_normals) own = sharp_pca_normals(P, nb);
+    if (!filter_normals) own = sharp_pca_normals(P, nb, params.sharp_curvature_f);
     const Points& S = filter_normals ? *filter_normals : own;
     if (S.rows() != n) throw InvalidInputError("denoise: one filter normal per point is needed");
     const double c = filter_cosine(params);
@@ -235,7 +237,7 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
   // which also decide which neighbours enter M_i (the test uses |n_i . n_j|, so their
   // orientation does not matter).
   if (params.filter_angle_deg > 0) {
-    Points sharp = sharp_pca_normals(P, nb);
+    Points sharp = sharp_pca_normals(P, nb, params.sharp_curvature_f);
     if (params.filter_source == FilterSource::Denoised) {
       DenoiseParams first = params;
       first.filter_angle_deg = 0;
@@ -248,7 +250,7 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
       minimize(o1, x1, first, f1);
       Points P1, N1;
       o1.decode(x1, P1, N1);
-      const Points D = sharp_pca_normals(P1, nb);
+      const Points D = sharp_pca_normals(P1, nb, params.sharp_curvature_f);
       // Each point keeps its input sharp normal where the first run agrees with it within the
       // filter angle (exact on clean faces), and takes the first run's normal elsewhere (noise).
       const double c = filter_cosine(params);
@@ -276,7 +278,11 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
       if (res.N.row(i).dot(decoded.row(i)) < 0) x(3 * i) = -x(3 * i);
     if (params.sharp_normals) {
       if (orientation_nb) {  // the sharp normals of nb, oriented like those of the orientation's balls
-        Points S = sharp_pca_normals(res.P, nb);
+        Points S = sharp_pca_normals(res.P, nb, params.sharp_curvature_f);
+        orient_normals_like(po.reference, S);
+        res.N = std::move(S);
+      } else if (params.sharp_curvature_f > 0) {  // po.reference corrected for curvature
+        Points S = sharp_pca_normals(res.P, nb, params.sharp_curvature_f);
         orient_normals_like(po.reference, S);
         res.N = std::move(S);
       } else {
@@ -288,7 +294,7 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
     // (consistently oriented) normals.
     orient_normals_like(N, res.N);
     if (params.sharp_normals) {
-      Points S = sharp_pca_normals(res.P, nb);
+      Points S = sharp_pca_normals(res.P, nb, params.sharp_curvature_f);
       orient_normals_like(res.N, S);
       res.N = std::move(S);
     }
@@ -308,7 +314,7 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
       ++res.offsets_capped;
     }
     if (res.offsets_capped > 0 && params.sharp_normals) {
-      Points S = sharp_pca_normals(res.P, nb);
+      Points S = sharp_pca_normals(res.P, nb, params.sharp_curvature_f);
       orient_normals_like(res.N, S);
       res.N = std::move(S);
     }

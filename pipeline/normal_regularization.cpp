@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 
 namespace rfeps::pipeline {
 
@@ -16,10 +17,12 @@ void NormalRegularizationParams::validate() const {
   if (refit_iterations < 0) throw InvalidInputError("normal_regularization.refit_iterations must be >= 0");
   if (!(refit_angle_deg > 0 && refit_angle_deg <= 180))
     throw InvalidInputError("normal_regularization.refit_angle_deg must be in (0,180]");
+  if (!(plane_min_fraction >= 0 && plane_min_fraction < 1))
+    throw InvalidInputError("normal_regularization.plane_min_fraction must be in [0,1)");
 }
 
-bool most_significant_of_three(const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& weights,
-                               int max_iterations, Eigen::Vector3d& out) {
+bool spherical_three_means(const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& weights,
+                           int max_iterations, ThreeMeans& out) {
   const std::size_t k = normals.size();
   std::size_t first = k;
   for (std::size_t j = 0; j < k; ++j)
@@ -30,7 +33,7 @@ bool most_significant_of_three(const std::vector<Eigen::Vector3d>& normals, cons
   if (first == k) return false;
   // Farthest-point seeding among the eligible normals: the first eligible one, the one farthest
   // from it, then the one farthest from both.
-  std::array<Eigen::Vector3d, 3> c;
+  std::array<Eigen::Vector3d, 3>& c = out.target;
   c[0] = normals[first];
   std::size_t s1 = first;
   for (std::size_t j = 0; j < k; ++j)
@@ -47,8 +50,9 @@ bool most_significant_of_three(const std::vector<Eigen::Vector3d>& normals, cons
     }
   }
   c[2] = normals[s2];
-  std::vector<int> assign(k, -1);
-  std::array<double, 3> count{};
+  std::vector<int>& assign = out.assign;
+  assign.assign(k, -1);
+  std::array<double, 3>& count = out.count;
   for (int it = 0; it < max_iterations; ++it) {
     bool changed = false;
     std::array<Eigen::Vector3d, 3> m;
@@ -70,10 +74,17 @@ bool most_significant_of_three(const std::vector<Eigen::Vector3d>& normals, cons
     }
     if (!changed) break;
   }
+  return true;
+}
+
+bool most_significant_of_three(const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& weights,
+                               int max_iterations, Eigen::Vector3d& out) {
+  ThreeMeans tm;
+  if (!spherical_three_means(normals, weights, max_iterations, tm)) return false;
   std::size_t top = 0;
   for (std::size_t d = 1; d < 3; ++d)
-    if (count[d] > count[top]) top = d;
-  out = c[top];
+    if (tm.count[d] > tm.count[top]) top = d;
+  out = tm.target[top];
   return true;
 }
 
@@ -151,6 +162,7 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
   {
     std::vector<Eigen::Vector3d> normals;
     std::vector<double> weights;
+    ThreeMeans tm;
 #pragma omp for schedule(dynamic, 64)
     for (Eigen::Index i = 0; i < n; ++i) {
       const auto s = static_cast<std::size_t>(i);
@@ -168,13 +180,40 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
           weights.push_back(1.0 / ((P.row(i) - P.row(j)).squaredNorm() + params.epsilon));
         }
       }
-      Eigen::Vector3d best;
-      if (most_significant_of_three(normals, weights, params.max_iterations, best)) {
-        res.N.row(i) = best.transpose();
-        changed[s] = 1;
-      } else {
+      if (!spherical_three_means(normals, weights, params.max_iterations, tm)) {
         unsupported[s] = 1;
+        continue;
       }
+      std::size_t top = 0;
+      for (std::size_t d = 1; d < 3; ++d)
+        if (tm.count[d] > tm.count[top]) top = d;
+      if (params.pick == TargetPick::Plane) {
+        // The plane of each target through the weighted centroid of its neighbours.
+        std::array<Eigen::Vector3d, 3> c;
+        std::array<double, 3> w{};
+        c.fill(Eigen::Vector3d::Zero());
+        double total = 0;
+        for (std::size_t e = 0; e < normals.size(); ++e) {
+          const int a = tm.assign[e];
+          if (a < 0) continue;
+          const int j = nb.index[nb.offset[s] + e];
+          c[static_cast<std::size_t>(a)] += weights[e] * P.row(j).transpose();
+          w[static_cast<std::size_t>(a)] += weights[e];
+          total += 1;
+        }
+        const Eigen::Vector3d pi = P.row(i).transpose();
+        double best = std::numeric_limits<double>::infinity();
+        for (std::size_t d = 0; d < 3; ++d) {
+          if (!(w[d] > 0) || tm.count[d] < params.plane_min_fraction * total) continue;
+          const double dist = std::abs((pi - c[d] / w[d]).dot(tm.target[d]));
+          if (dist < best || (dist == best && tm.count[d] > tm.count[top])) {
+            best = dist;
+            top = d;
+          }
+        }
+      }
+      res.N.row(i) = tm.target[top].transpose();
+      changed[s] = 1;
     }
   }
   for (std::size_t s = 0; s < changed.size(); ++s) {

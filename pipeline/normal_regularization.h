@@ -6,6 +6,7 @@
 ///   sum_j (lambda_j^1 rho_1 + lambda_j^2 rho_2 + lambda_j^3 rho_3) / (||p_i - p_j||^2 + epsilon),
 ///
 /// with lambda_j = 0 for edge-zone neighbours; the target with the largest sum_j lambda_j^d
+/// (TargetPick::Count, the paper; the default TargetPick::Plane is our deviation)
 /// replaces n_i. Exact alternating solver: for fixed targets each lambda_j is one-hot on the
 /// nearest target (a linear function on the simplex is minimized at a vertex); for fixed lambda the
 /// targets are normalized weighted means. This is weighted spherical 3-means, whose objective
@@ -15,10 +16,25 @@
 #include "core/knn.h"
 #include "core/types.h"
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
 namespace rfeps::pipeline {
+
+/// Which of the three targets replaces n_i.
+enum class TargetPick {
+  /// The most significant target, the one with the largest sum_j lambda_j^d (paper).
+  Count,
+  /// Our deviation: the target whose plane passes nearest to p_i. Each target d defines the plane
+  /// through the weighted centroid c_d of its neighbours (weights of eq:three) with normal n_d;
+  /// among the targets holding at least `plane_min_fraction` of the eligible neighbours, the one
+  /// minimizing |(p_i - c_d) . n_d| is taken (ties: the larger count). An edge-zone point near
+  /// an edge has neighbours of both faces in its ball, and the larger group wins the count even
+  /// when p_i lies on the other face; its normal is then the other face's, whose plane misses the
+  /// edge by p_i's distance from it, and steps 4 and 5 build on that plane.
+  Plane,
+};
 
 enum class RegularizationMethod {
   Transport,  ///< eq:three (paper)
@@ -30,6 +46,19 @@ struct NormalRegularizationParams {
   /// epsilon of eq:three (same as eq:edge_zone; squared length in the [-0.5,0.5]^3 frame).
   double epsilon = 1e-4;
   int max_iterations = 50;  ///< cap on alternations
+  /// Which target replaces n_i (see TargetPick; paper: Count). Plane, measured on the clean 50K
+  /// built-in shapes (consolidation_figures, seed 7), generated edge points within 0.1 delta of
+  /// the GT curves, Count -> Plane: block 0.901 -> 0.912, L-bracket 0.919 -> 0.933, cube 0.976 ->
+  /// 0.982 (before denoise.sharp_curvature_f; with it block 0.928 -> 0.941, L-bracket 0.955
+  /// -> 0.965, wedge60 0.913 -> 0.926); fewer sources are dropped by edge_points.min_other_side
+  /// (block 43 -> 1), since points at an edge keep their own face's normal. At 0.25-1% noise the
+  /// figures move within their seed-to-seed spread. Also measured and not kept: merging targets
+  /// closer than 30 degrees (block 0.941 -> 0.928), and a first-order fit of the target's normal
+  /// field evaluated at p_i (block 0.931, cube 0.961).
+  TargetPick pick = TargetPick::Plane;
+  /// TargetPick::Plane: targets holding fewer than this fraction of the eligible neighbours
+  /// (count) are not candidates.
+  double plane_min_fraction = 0.15;
   /// Before eq:three, re-fit the normals of the off-edge points that have an edge-zone neighbour
   /// (an experimental deviation, off by default: measured worse than the sharp normals of step 1 alone): their step-1 (PCA) normals are blended across the edge
   /// because their r-ball straddles it, and step 5 intersects their tangent planes. The re-fit is
@@ -38,8 +67,8 @@ struct NormalRegularizationParams {
   bool refit_near_zone = false;
   int refit_iterations = 2;       ///< sweeps of the re-fit (>= 1 when refit_near_zone)
   double refit_angle_deg = 30.0;  ///< support of the re-fit: neighbours with normals within this angle
-  /// Throws InvalidInputError on epsilon <= 0, max_iterations < 1, refit_iterations < 0 or a
-  /// refit angle outside (0,180].
+  /// Throws InvalidInputError on epsilon <= 0, max_iterations < 1, refit_iterations < 0, a
+  /// refit angle outside (0,180] or plane_min_fraction outside [0,1).
   void validate() const;
 };
 
@@ -49,6 +78,19 @@ struct NormalRegularizationResult {
   std::size_t no_support = 0;  ///< edge-zone points with no eligible neighbour (normal kept)
   std::size_t refit = 0;       ///< off-edge points whose normal was re-fitted
 };
+
+/// The clusters of the weighted spherical 3-means below.
+struct ThreeMeans {
+  std::array<Eigen::Vector3d, 3> target;  ///< unit targets
+  std::array<double, 3> count{};          ///< number of entries assigned to each
+  std::vector<int> assign;                ///< per entry: its target (-1 for weight 0)
+};
+
+/// Weighted spherical 3-means of unit `normals` with positive `weights` (entries with weight 0 are
+/// ignored): farthest-point seeding, then alternation until no assignment changes or
+/// `max_iterations`. Returns false when no entry has a positive weight.
+bool spherical_three_means(const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& weights,
+                           int max_iterations, ThreeMeans& out);
 
 /// Weighted spherical 3-means of unit `normals` with positive `weights` (entries with weight 0
 /// are ignored). Returns the most significant unit target (largest count), or false when no entry

@@ -108,13 +108,73 @@ std::vector<double> ball_plane_variance(const Points& P, const Neighbourhoods& n
   return variance;
 }
 
-Points sharp_pca_normals(const Points& P, const Neighbourhoods& nb) {
+namespace {
+
+// sharp_pca_normals' curvature correction (see pca_normals.h): a quadric height field over the
+// best ball's PCA frame, evaluated at p_i, where it fits much better than the plane.
+void curvature_correct(const Points& P, const Neighbourhoods& nb, const Points& N0, const std::vector<int>& best,
+                       double f_min, Points& N) {
+  constexpr double kMaxTiltTan2 = 1.0;  // tan^2(45 degrees)
+  Points next = N;
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const int b = best[static_cast<std::size_t>(i)];
+    const auto sb = static_cast<std::size_t>(b);
+    const std::size_t k = nb.count(sb);
+    if (k < 8) continue;  // 6 unknowns: too few points for a meaningful comparison with the plane
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const int* j = nb.begin(sb); j != nb.end(sb); ++j) c += P.row(*j).transpose();
+    c /= static_cast<double>(k);
+    double scale = 0;
+    for (const int* j = nb.begin(sb); j != nb.end(sb); ++j) scale = std::max(scale, (P.row(*j).transpose() - c).norm());
+    if (!(scale > 0)) continue;
+    const Eigen::Vector3d nn = N0.row(b).transpose();
+    const Eigen::Vector3d e1 = nn.unitOrthogonal(), e2 = nn.cross(e1);
+    Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+    double hh = 0;  // the plane's residual sum of squares (heights over the PCA plane through c)
+    for (const int* j = nb.begin(sb); j != nb.end(sb); ++j) {
+      const Eigen::Vector3d d = (P.row(*j).transpose() - c) / scale;
+      const double u = d.dot(e1), v = d.dot(e2), h = d.dot(nn);
+      Eigen::Matrix<double, 6, 1> m;
+      m << u * u, u * v, v * v, u, v, 1;
+      A.noalias() += m * m.transpose();
+      rhs += h * m;
+      hh += h * h;
+    }
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(A);
+    if (ldlt.info() != Eigen::Success) continue;
+    const Eigen::Matrix<double, 6, 1> x = ldlt.solve(rhs);
+    if (!x.allFinite()) continue;
+    const double quadric_rss = std::max(0.0, hh - x.dot(rhs));
+    // Curved only when the quadric's 3 extra unknowns explain significantly more than noise would:
+    // the F statistic ((hh - q) / 3) / (q / (k - 6)) above `f_min`. A clean plane (hh ~ 0) keeps
+    // the plane, and so does noise (F ~ F(3, k - 6)).
+    if (!(hh > 1e-14 * static_cast<double>(k) &&
+          (hh - quadric_rss) * static_cast<double>(k - 6) > 3 * f_min * quadric_rss))
+      continue;
+    const Eigen::Vector3d di = (P.row(i).transpose() - c) / scale;
+    const double u = di.dot(e1), v = di.dot(e2);
+    const double hu = 2 * x(0) * u + x(1) * v + x(3), hv = x(1) * u + 2 * x(2) * v + x(4);
+    // A tilt over 30 degrees is no gentle curvature (the ball bends over an edge): keep the plane.
+    if (hu * hu + hv * hv > kMaxTiltTan2) continue;
+    next.row(i) = (nn - hu * e1 - hv * e2).normalized().transpose();
+  }
+  N = std::move(next);
+}
+
+}  // namespace
+
+Points sharp_pca_normals(const Points& P, const Neighbourhoods& nb, double curvature_f) {
+  if (!(curvature_f >= 0) || !std::isfinite(curvature_f))
+    throw InvalidInputError("sharp_pca_normals: curvature_f must be finite and >= 0");
   std::vector<double> residual;
   Points N0;
   fit_balls(P, nb, N0, residual, nullptr);
   const std::vector<int> best = best_balls(nb, residual);
   Points N(P.rows(), 3);
   for (Eigen::Index i = 0; i < P.rows(); ++i) N.row(i) = N0.row(best[static_cast<std::size_t>(i)]);
+  if (curvature_f > 0) curvature_correct(P, nb, N0, best, curvature_f, N);
   return N;
 }
 

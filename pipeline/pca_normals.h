@@ -102,7 +102,21 @@ std::vector<double> ball_plane_variance(const Points& P, const Neighbourhoods& n
 /// the edge zone, whose normals step 3 re-assigns. (Adding the distance of p_i to the candidate
 /// plane to the score was measured worse on the clean cube: 95.3% vs 97.9% of edge points within
 /// 0.1 delta.) Not oriented.
-Points sharp_pca_normals(const Points& P, const Neighbourhoods& nb);
+///
+/// `curvature_f` > 0 (our deviation; 0 = the best ball's plane): on a curved face every ball
+/// fits about equally well, so the best ball may be centred up to r from p_i, and its plane
+/// normal is the surface normal there, off by up to r / R radians at curvature radius R
+/// (measured on the clean 50K block, off-zone points of the round hole's and pocket's walls 4-6
+/// delta from their rims: median 2.2, 95th percentile 9.4 degrees from the GT normal, against
+/// 1.2 / 4.1 for the point's own ball). Then the best ball's points (at least 8) are fitted by a
+/// quadric height field h(u,v) over its PCA frame, and where the quadric explains significantly
+/// more than the plane, by the F statistic ((rss_plane - rss_quadric) / 3) / (rss_quadric /
+/// (k - 6)) > curvature_f, the normal is that of the quadric at p_i, unless it tilts more than 45
+/// degrees from the plane's (a ball bent over an edge, not a gentle curvature). Clean planes
+/// (rss ~ 0) keep the plane's normal, and so does noise on a plane: F ~ F(3, k - 6) exceeds 30
+/// with probability 3% at k = 8, 0.3% at k = 10 and under 1e-4 from k = 14 on (Monte Carlo).
+/// Throws InvalidInputError unless curvature_f is finite and >= 0.
+Points sharp_pca_normals(const Points& P, const Neighbourhoods& nb, double curvature_f = 0.0);
 
 /// Orients `N` (#P by 3, unit, modified in place) consistently by MST propagation over `nb`
 /// (edge weight 1 - |n_i . n_j|). Serial and deterministic. Returns the number of connected

@@ -114,7 +114,7 @@ const StageInputs& inputs(std::size_t n) {
   s.rp = refine_points(s.d.P, s.nr.N, s.nbr.nb, s.nbr.delta, s.ez.in_zone, p.refine_points);
   s.N4 = s.nr.N;
   {
-    Points S = sharp_pca_normals(s.rp.P, s.nbr.nb);
+    Points S = sharp_pca_normals(s.rp.P, s.nbr.nb, p.denoise.sharp_curvature_f);
     orient_normals_like(s.N4, S);
     for (Eigen::Index i = 0; i < S.rows(); ++i)
       if (!s.ez.in_zone[static_cast<std::size_t>(i)]) s.N4.row(i) = S.row(i);
@@ -158,7 +158,7 @@ void T4_refine_points(benchmark::State& st) {
     st.ResumeTiming();
     RefinePointsResult rp = refine_points(s.d.P, N, s.nbr.nb, s.nbr.delta, s.ez.in_zone, cp.refine_points);
     if (cp.renormalize_after_refinement) {  // as consolidate() times it with step 4
-      Points S = sharp_pca_normals(rp.P, s.nbr.nb);
+      Points S = sharp_pca_normals(rp.P, s.nbr.nb, cp.denoise.sharp_curvature_f);
       orient_normals_like(N, S);
       for (Eigen::Index i = 0; i < S.rows(); ++i)
         if (!s.ez.in_zone[static_cast<std::size_t>(i)]) N.row(i) = S.row(i);

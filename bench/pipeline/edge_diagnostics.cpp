@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
       const RefinePointsResult rp = refine_points(d.P, nr.N, nb, nbr.delta, ez.in_zone, params.refine_points);
       Points N5 = rp.N;
       if (params.renormalize_after_refinement) {
-        Points Sn = sharp_pca_normals(rp.P, nb);
+        Points Sn = sharp_pca_normals(rp.P, nb, params.denoise.sharp_curvature_f);
         orient_normals_like(rp.N, Sn);
         for (Eigen::Index i = 0; i < Sn.rows(); ++i)
           if (!ez.in_zone[static_cast<std::size_t>(i)]) N5.row(i) = Sn.row(i);
@@ -245,6 +245,114 @@ int main(int argc, char** argv) {
           std::printf("  source edge dist [%g,%g) d: %zu edge pts, in.1d %.3f, median %.3f, p95 %.3f\n", tb[b], tb[b + 1],
                       cnt, cnt ? double(good) / cnt : 0.0, quantile(dd, 0.5), quantile(dd, 0.95));
         }
+      }
+      // F. Edge points by the kind of GT curve nearest to them: a segment is "curved" when a
+      // segment continuing it turns by 0.5-30 degrees (a tessellated circle); a true corner is a
+      // segment end where no segment continues within 30 degrees, or where three or more meet.
+      {
+        const std::size_t ns = S.edges.size();
+        std::vector<int> curved(ns, 0);
+        std::vector<Eigen::Vector3d> corners;
+        auto same = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return (a - b).norm() < 1e-9; };
+        for (std::size_t s = 0; s < ns; ++s) {
+          for (int end = 0; end < 2; ++end) {
+            const Eigen::Vector3d q = end ? S.edges[s].b : S.edges[s].a;
+            const Eigen::Vector3d ds = (end ? S.edges[s].b - S.edges[s].a : S.edges[s].a - S.edges[s].b).normalized();
+            int meet = 1;
+            double best_turn = 180;
+            for (std::size_t u = 0; u < ns; ++u) {
+              if (u == s) continue;
+              Eigen::Vector3d du;
+              if (same(S.edges[u].a, q)) du = (S.edges[u].b - S.edges[u].a).normalized();
+              else if (same(S.edges[u].b, q)) du = (S.edges[u].a - S.edges[u].b).normalized();
+              else continue;
+              ++meet;
+              best_turn = std::min(best_turn, std::acos(std::clamp(ds.dot(du), -1.0, 1.0)) * 180 / M_PI);
+            }
+            if (best_turn > 0.5 && best_turn < 30) curved[s] = 1;
+            if ((best_turn >= 30 || meet >= 3) && s < ns) corners.push_back(q);
+          }
+        }
+        auto nearest_seg = [&](const Eigen::Vector3d& p) {
+          std::size_t bs = 0;
+          double bd = 1e300;
+          for (std::size_t s = 0; s < ns; ++s) {
+            const double d = test::point_segment_distance(p, S.edges[s]);
+            if (d < bd) { bd = d; bs = s; }
+          }
+          return bs;
+        };
+        const double cb[] = {0, 1, 2, 3, 4, 8, 1e9};
+        std::size_t cnt[2][6] = {}, good[2][6] = {};
+        std::vector<double> cerr[6];
+        for (Eigen::Index t = 0; t < E.rows(); ++t) {
+          const Eigen::Vector3d z = E.row(t).transpose();
+          const Eigen::Vector3d src = ss.cloud.P.row(ep.source[t]).transpose();
+          const std::size_t s = nearest_seg(src);
+          double dc = 1e300;
+          for (const auto& q : corners) dc = std::min(dc, (q - src).norm());
+          dc /= delta;
+          int b = 0;
+          while (b < 5 && dc >= cb[b + 1]) ++b;
+          const double de = test::distance_to_edges(S, z) / delta;
+          ++cnt[curved[s]][b];
+          good[curved[s]][b] += de <= 0.1;
+          if (!curved[s]) continue;
+          // Which inputs put z off the curve: equa:6 on (GT positions | step-4 positions) x
+          // (GT face normals | step-5 normals).
+          const std::size_t i = static_cast<std::size_t>(ep.source[t]);
+          std::vector<Eigen::Vector3d> pg, p4, ng, n5, nz, no;
+          for (const int* j = nb.begin(i); j != nb.end(i); ++j) {
+            nz.push_back(ez.in_zone[*j] ? Eigen::Vector3d(N5.row(*j).transpose()) : Eigen::Vector3d(ss.cloud.N.row(*j).transpose()));
+            no.push_back(!ez.in_zone[*j] ? Eigen::Vector3d(N5.row(*j).transpose()) : Eigen::Vector3d(ss.cloud.N.row(*j).transpose()));
+            pg.push_back(ss.cloud.P.row(*j).transpose());
+            p4.push_back(P4.row(*j).transpose());
+            ng.push_back(ss.cloud.N.row(*j).transpose());
+            n5.push_back(N5.row(*j).transpose());
+          }
+          const double mu = params.edge_points.mu;
+          const Eigen::Vector3d pgi = ss.cloud.P.row(static_cast<Eigen::Index>(i)).transpose(),
+                                p4i = P4.row(static_cast<Eigen::Index>(i)).transpose();
+          cerr[0].push_back(test::distance_to_edges(S, solve_edge_point(pgi, pg, ng, mu)) / delta);
+          cerr[1].push_back(test::distance_to_edges(S, solve_edge_point(pgi, pg, n5, mu)) / delta);
+          cerr[2].push_back(test::distance_to_edges(S, solve_edge_point(p4i, p4, ng, mu)) / delta);
+          cerr[3].push_back(de);
+          cerr[4].push_back(test::distance_to_edges(S, solve_edge_point(pgi, pg, nz, mu)) / delta);
+          cerr[5].push_back(test::distance_to_edges(S, solve_edge_point(pgi, pg, no, mu)) / delta);
+        }
+        {  // normal errors of the zone points nearest a curved segment: wall (GT |n_z| < 0.5) / cap
+          std::vector<double> ang[2];
+          std::size_t wrong_face[2] = {0, 0};
+          for (Eigen::Index i = 0; i < n; ++i) {
+            if (!ez.in_zone[static_cast<std::size_t>(i)]) continue;
+            const Eigen::Vector3d pi = ss.cloud.P.row(i).transpose();
+            if (!curved[nearest_seg(pi)]) continue;
+            const Eigen::Vector3d g = ss.cloud.N.row(i).transpose();
+            const int k = std::abs(g.z()) < 0.5 ? 0 : 1;
+            const double a = std::acos(std::clamp(std::abs(g.dot(N5.row(i).transpose())), 0.0, 1.0)) * 180 / M_PI;
+            if (a > 30) ++wrong_face[k];
+            else ang[k].push_back(a);
+          }
+          for (int k = 0; k < 2; ++k)
+            std::printf("  curved-rim zone pts on the %s: %zu, other face's normal %zu, else error deg mean %.2f median %.2f p95 %.2f\n",
+                        k ? "cap " : "wall", ang[k].size() + wrong_face[k], wrong_face[k], mean(ang[k]), quantile(ang[k], 0.5),
+                        quantile(ang[k], 0.95));
+        }
+        const char* what[] = {"GT pos, GT normals", "GT pos, step-5 normals", "step-4 pos, GT normals", "actual",
+                              "GT pos, step-5 zone normals", "GT pos, step-5 off-zone normals"};
+        for (int k = 0; k < 6; ++k) {
+          std::size_t g = 0;
+          for (double x : cerr[k]) g += x <= 0.1;
+          std::printf("  curved, equa:6 with %-24s in.1d %.3f median %.3f p95 %.3f\n", what[k],
+                      cerr[k].empty() ? 0.0 : double(g) / double(cerr[k].size()), quantile(cerr[k], 0.5),
+                      quantile(cerr[k], 0.95));
+        }
+        for (int k = 0; k < 2; ++k)
+          for (int b = 0; b < 6; ++b)
+            if (cnt[k][b])
+              std::printf("  %s curve, true-corner dist [%g,%g) d: %zu edge pts, in.1d %.3f, misses %zu\n",
+                          k ? "curved  " : "straight", cb[b], cb[b + 1], cnt[k][b], double(good[k][b]) / double(cnt[k][b]),
+                          cnt[k][b] - good[k][b]);
       }
       // E. Inaccurate edge points whose source is within 2 delta of a corner (the first 8):
       // how many of their neighbours carry a normal of no face they lie on (> 10 degrees off),

@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 
 namespace rfeps::pipeline {
@@ -193,6 +195,69 @@ TEST(Denoise, SharpNormalsAreFaceNormalsNearEdges) {
   ASSERT_GT(band, 500u);
   EXPECT_GT(static_cast<double>(sharp_exact) / static_cast<double>(band), 0.97);
   EXPECT_LT(static_cast<double>(pca_exact) / static_cast<double>(band), 0.5);
+}
+
+// The curvature correction of sharp_pca_normals (curvature_f): on a clean cylinder wall
+// (radius 12 delta) every ball fits about equally well, the best ball of a point is often a
+// neighbour's and its plane normal is the wall's normal up to r away; the quadric evaluated at
+// the point is not. On the clean cube (planes) only a few normals next to the edges change.
+TEST(Denoise, CurvatureCorrectedSharpNormalsFollowACylinderAndKeepPlanes) {
+  const double R = 0.05, H = 0.4;
+  const Eigen::Index n = 8000;
+  Points P(n, 3), G(n, 3);
+  SplitMix64 rng(11);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double t = 6.283185307179586 * rng.uniform(), z = H * rng.uniform();
+    P.row(i) << R * std::cos(t), R * std::sin(t), z;
+    G.row(i) << std::cos(t), std::sin(t), 0;
+  }
+  const NeighbourhoodResult nbr = build_neighbourhoods(P, NeighbourhoodParams());
+  auto errors = [&](const Points& N) {
+    std::vector<double> e;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double z = P(i, 2);
+      if (z < 2 * nbr.r || z > H - 2 * nbr.r) continue;  // away from the open ends
+      e.push_back(std::acos(std::min(1.0, std::abs(N.row(i).dot(G.row(i))))) * 180 / M_PI);
+    }
+    std::sort(e.begin(), e.end());
+    return e;
+  };
+  const std::vector<double> plain = errors(sharp_pca_normals(P, nbr.nb, 0.0));
+  const std::vector<double> corrected = errors(sharp_pca_normals(P, nbr.nb, DenoiseParams().sharp_curvature_f));
+  ASSERT_GT(plain.size(), 6000u);
+  const auto q = [](const std::vector<double>& e, double f) { return e[static_cast<std::size_t>(f * (e.size() - 1))]; };
+  std::printf("cylinder R = %.1f delta: normal error deg, plain median %.3f p95 %.3f max %.3f | corrected %.4f %.4f %.4f\n",
+              R / nbr.delta, q(plain, 0.5), q(plain, 0.95), plain.back(), q(corrected, 0.5), q(corrected, 0.95),
+              corrected.back());
+  // Measured: plain median 3.06, p95 5.94 degrees; corrected 0.003 / 1.95 (balls of fewer than 8
+  // points keep the plane).
+  EXPECT_GT(q(plain, 0.5), 2.0);
+  EXPECT_LT(q(corrected, 0.5), 0.01 * q(plain, 0.5));
+  EXPECT_LT(q(corrected, 0.95), 0.5 * q(plain, 0.95));
+
+  const test::SampledShape s = test::sample(test::cube(), 12000, 0.0, 6);
+  const NeighbourhoodResult cb = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  {
+    const Points a = sharp_pca_normals(s.cloud.P, cb.nb, DenoiseParams().sharp_curvature_f), b = sharp_pca_normals(s.cloud.P, cb.nb, 0.0);
+    std::size_t diff = 0;
+    double far = 0;
+    for (Eigen::Index i = 0; i < a.rows(); ++i)
+      if (a.row(i) != b.row(i)) {
+        ++diff;
+        far = std::max(far, test::distance_to_edges(s.shape, s.cloud.P.row(i).transpose()) / cb.delta);
+      }
+    std::printf("cube: %zu of %ld normals differ, the farthest %.2f delta from an edge\n", diff, static_cast<long>(a.rows()), far);
+    // Measured: 2 of 12000, within 0.46 delta of an edge (best balls that straddle one).
+    EXPECT_LT(diff, a.rows() / 100);
+    EXPECT_LT(far, 2.0);
+  }
+
+  for (double bad : {-0.5, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    EXPECT_THROW(sharp_pca_normals(P, nbr.nb, bad), InvalidInputError) << bad;
+    DenoiseParams dp;
+    dp.sharp_curvature_f = bad;
+    EXPECT_THROW(dp.validate(), InvalidInputError) << bad;
+  }
 }
 
 TEST(Denoise, LowersTheObjectiveAndTheNoise) {

@@ -118,6 +118,7 @@ TEST(NormalRegularization, EdgeZonePointTakesTheDominantFaceNormal) {
   zone[0] = 1;
   for (int j = 10; j <= 13; ++j) zone[static_cast<std::size_t>(j)] = 1;
   NormalRegularizationParams p;
+  p.pick = TargetPick::Count;  // the paper's rule (TargetPick::Plane: see the next test)
   const NormalRegularizationResult r = regularize_normals(P, N, nb, zone, p);
   EXPECT_NEAR((r.N.row(0) - Eigen::RowVector3d(0, 0, 1)).norm(), 0.0, 1e-12);
   EXPECT_EQ(r.N.row(1), N.row(1));  // off-edge points are unchanged
@@ -128,6 +129,49 @@ TEST(NormalRegularization, EdgeZonePointTakesTheDominantFaceNormal) {
   p = NormalRegularizationParams();
   p.epsilon = -1;
   EXPECT_THROW(regularize_normals(P, N, nb, zone, p), InvalidInputError);
+}
+
+// A zone point on face A (z = 0, x >= 0) at 0.3 from the edge x = z = 0, whose ball holds 4
+// off-edge points of A and 7 of face B (x = 0, z <= 0): the paper's count gives it B's normal,
+// whose plane misses it by 0.3; TargetPick::Plane keeps A's, the plane it lies on.
+TEST(NormalRegularization, PlanePickTakesTheFaceThePointLiesOn) {
+  const int nA = 4, nB = 7, n = 1 + nA + nB;
+  Points P(n, 3), N(n, 3);
+  P.row(0) << 0.3, 0, 0;
+  N.row(0) = Eigen::RowVector3d(1, 0, 1).normalized();  // blended
+  for (int j = 0; j < nA; ++j) {
+    P.row(1 + j) << 1.2 + 0.1 * j, 0.2 * (j - 1.5), 0;
+    N.row(1 + j) << 0, 0, 1;
+  }
+  for (int j = 0; j < nB; ++j) {
+    P.row(1 + nA + j) << 0, 0.2 * (j - 3), -1.0 - 0.1 * (j % 3);
+    N.row(1 + nA + j) << 1, 0, 0;
+  }
+  Neighbourhoods nb;
+  nb.offset = {0};
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      nb.index.push_back(j);
+      nb.dist2.push_back((P.row(i) - P.row(j)).squaredNorm());
+    }
+    nb.offset.push_back(nb.index.size());
+  }
+  std::vector<std::uint8_t> zone(static_cast<std::size_t>(n), 0);
+  zone[0] = 1;
+  NormalRegularizationParams p;
+  p.pick = TargetPick::Count;
+  EXPECT_NEAR((regularize_normals(P, N, nb, zone, p).N.row(0) - Eigen::RowVector3d(1, 0, 0)).norm(), 0.0, 1e-12);
+  p.pick = TargetPick::Plane;
+  EXPECT_NEAR((regularize_normals(P, N, nb, zone, p).N.row(0) - Eigen::RowVector3d(0, 0, 1)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(NormalRegularizationParams().pick, TargetPick::Plane);  // the default
+  // A target holding fewer than plane_min_fraction of the eligible neighbours is no candidate:
+  // A's 4 of 11 are under 0.4, so B's normal comes back.
+  p.plane_min_fraction = 0.4;
+  EXPECT_NEAR((regularize_normals(P, N, nb, zone, p).N.row(0) - Eigen::RowVector3d(1, 0, 0)).norm(), 0.0, 1e-12);
+  for (double bad : {-0.1, 1.0, std::nan("")}) {
+    p.plane_min_fraction = bad;
+    EXPECT_THROW(regularize_normals(P, N, nb, zone, p), InvalidInputError) << bad;
+  }
 }
 
 TEST(RefinePoints, GradientMatchesFiniteDifferences) {
