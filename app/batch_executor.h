@@ -38,8 +38,9 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// 4 digits, but over the 56 RFEPS+RPD cases of builtin_and_cgal4 CGAL's part at 0.5% goes from CD
 /// x1e4 7.31 to 0.28 (F1 0.633 -> 0.774) and wedge150 at 0.5% from F1 0.350 to 0.548; the others move
 /// by up to 0.06 in EF1 and 0.04 in F1 (README, Results).
-/// 6: step 1's sharp normals corrected for curvature (denoise.sharp_curvature_f 30) and step 3's
-/// target chosen by the plane p_i lies on (normal_regularization.pick plane).
+/// 6: step 1's final sharp normals and step 4's re-fit corrected for curvature
+/// (denoise.sharp_curvature_f 30) and step 3's target chosen by the plane p_i lies on
+/// (normal_regularization.pick plane).
 inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-6";
 /// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
 /// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of

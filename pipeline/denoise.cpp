@@ -57,7 +57,7 @@ DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, do
   kept_.resize(static_cast<std::size_t>(n));
   if (params.filter_angle_deg > 0) {
     Points own;
-    if (!filter_normals) own = sharp_pca_normals(P, nb, params.sharp_curvature_f);
+    if (!filter_normals) own = sharp_pca_normals(P, nb);
     const Points& S = filter_normals ? *filter_normals : own;
     if (S.rows() != n) throw InvalidInputError("denoise: one filter normal per point is needed");
     const double c = filter_cosine(params);
@@ -237,7 +237,7 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
   // which also decide which neighbours enter M_i (the test uses |n_i . n_j|, so their
   // orientation does not matter).
   if (params.filter_angle_deg > 0) {
-    Points sharp = sharp_pca_normals(P, nb, params.sharp_curvature_f);
+    Points sharp = sharp_pca_normals(P, nb);
     if (params.filter_source == FilterSource::Denoised) {
       DenoiseParams first = params;
       first.filter_angle_deg = 0;
@@ -250,7 +250,7 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
       minimize(o1, x1, first, f1);
       Points P1, N1;
       o1.decode(x1, P1, N1);
-      const Points D = sharp_pca_normals(P1, nb, params.sharp_curvature_f);
+      const Points D = sharp_pca_normals(P1, nb);
       // Each point keeps its input sharp normal where the first run agrees with it within the
       // filter angle (exact on clean faces), and takes the first run's normal elsewhere (noise).
       const double c = filter_cosine(params);

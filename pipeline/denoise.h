@@ -88,13 +88,16 @@ struct DenoiseParams {
   /// edge from step 2 (Angle(n1,n2) stays below pi/6 at the edge) and tilts the tangent planes
   /// step 5 intersects. See sharp_pca_normals().
   bool sharp_normals = true;
-  /// The curvature correction of every sharp normal of step 1 (the filter normals and the final
-  /// ones) and of the re-fit after step 4: sharp_pca_normals' curvature_f (our deviation; 0 = the
-  /// best ball's plane). Measured, clean 50K built-in shapes (consolidation_figures, seed 7, with
+  /// The curvature correction of step 1's final sharp normals and of the re-fit after step 4:
+  /// sharp_pca_normals' curvature_f (our deviation; 0 = the best ball's plane). The filter normals
+  /// of filter_angle_deg keep the plane: corrected there too, the clean rotor's RPD lost a blade
+  /// (F1 0.644 -> 0.465, CD x1e4 1.4 -> 21.7) and CGAL's part at 0.5% its walls (F1 0.774 -> 0.612).
+  /// Measured, clean 50K built-in shapes (consolidation_figures, seed 7, with
   /// normal_regularization.pick Plane), generated edge points within 0.1 delta of the GT curves,
-  /// 0 -> 30: block 0.912 -> 0.941, L-bracket 0.933 -> 0.963, wedge60 0.924 -> 0.938, cube 0.982
-  /// -> 0.982, cylinder 0.995 -> 0.982, wedge120 0.867 -> 0.866. At 0.25-1% noise the figures move
-  /// within their seed-to-seed spread; see the rfeps-consolidation-6 notes in results/README.md.
+  /// 0 -> 30: block 0.912 -> 0.941 (those along its round hole, pocket and slot rims 0.69 ->
+  /// 0.82), L-bracket 0.933 -> 0.963, cube 0.982 -> 0.982, cylinder 0.995 -> 0.990, wedge60 0.924
+  /// -> 0.924, wedge120 0.867 -> 0.864. End to end (RFEPS + RPD on the 14 models of
+  /// builtin_and_cgal4, README Results) the means move within the round-off spread of one seed.
   double sharp_curvature_f = 30.0;
   /// Feature-preserving neighbourhoods for eq:denoise_init (our deviation; 0 = the paper, where
   /// every r-ball neighbour enters M_i). When > 0, p_j enters M_i only if the filter normals of

@@ -59,9 +59,9 @@ TEST(Orientation, MstFlipsWholeFacesOfWedgesPatchesDoNot) {
 // Every built-in shape but wedge150, clean and at 0.5% noise, step 1 with the Patches orientation
 // (20K samples; 50K in the long tests). The orientation error is the "inward" fraction: clear
 // flips that no GT face within 2 delta supports (a clear flip n . g < -0.5 near an acute edge is
-// usually the other face's correctly oriented normal: on wedge120 clean 2.2% clear flips, 0.09%
+// usually the other face's correctly oriented normal: on wedge120 clean 2.2% clear flips, 0.08%
 // inward). Bounds: clean, inward <= 0.1% (measured <= 0.09%, wedge60 and wedge120 the highest);
-// 0.5% noise (sigma ~ 0.6-1 delta), inward < 1% on the wedges (measured 0.03-0.82%, wedge120 the
+// 0.5% noise (sigma ~ 0.6-1 delta), inward < 1% on the wedges (measured 0.03-0.99%, wedge120 the
 // highest) and <= 0.1% on the other shapes (measured <= 0.02%; with min_support 1 and
 // the spanning tree block had 0.72%). wedge150 is left out:
 // its 15-degree base edges are thinner than 2 delta over ~8 delta, the patches creep around them
