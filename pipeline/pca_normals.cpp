@@ -115,27 +115,44 @@ namespace {
 void curvature_correct(const Points& P, const Neighbourhoods& nb, const Points& N0, const std::vector<int>& best,
                        double f_min, Points& N) {
   constexpr double kMaxTiltTan2 = 1.0;  // tan^2(45 degrees)
-  Points next = N;
+  // One fit per ball that is some point's best (many points share one), then one evaluation per point.
+  struct Fit {
+    Eigen::Vector3d c, e1, e2, n;
+    Eigen::Matrix<double, 6, 1> x;
+    double scale = 0;
+    bool curved = false;
+  };
+  const std::size_t np = static_cast<std::size_t>(P.rows());
+  std::vector<int> slot(np, -1), balls;
+  for (std::size_t i = 0; i < np; ++i) {
+    const auto b = static_cast<std::size_t>(best[i]);
+    if (slot[b] < 0) {
+      slot[b] = static_cast<int>(balls.size());
+      balls.push_back(static_cast<int>(b));
+    }
+  }
+  std::vector<Fit> fits(balls.size());
 #pragma omp parallel for schedule(static)
-  for (Eigen::Index i = 0; i < P.rows(); ++i) {
-    const int b = best[static_cast<std::size_t>(i)];
+  for (std::ptrdiff_t t = 0; t < static_cast<std::ptrdiff_t>(balls.size()); ++t) {
+    const int b = balls[static_cast<std::size_t>(t)];
     const auto sb = static_cast<std::size_t>(b);
+    Fit& f = fits[static_cast<std::size_t>(t)];
     const std::size_t k = nb.count(sb);
     if (k < 8) continue;  // 6 unknowns: too few points for a meaningful comparison with the plane
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (const int* j = nb.begin(sb); j != nb.end(sb); ++j) c += P.row(*j).transpose();
-    c /= static_cast<double>(k);
-    double scale = 0;
-    for (const int* j = nb.begin(sb); j != nb.end(sb); ++j) scale = std::max(scale, (P.row(*j).transpose() - c).norm());
-    if (!(scale > 0)) continue;
-    const Eigen::Vector3d nn = N0.row(b).transpose();
-    const Eigen::Vector3d e1 = nn.unitOrthogonal(), e2 = nn.cross(e1);
+    f.c.setZero();
+    for (const int* j = nb.begin(sb); j != nb.end(sb); ++j) f.c += P.row(*j).transpose();
+    f.c /= static_cast<double>(k);
+    for (const int* j = nb.begin(sb); j != nb.end(sb); ++j) f.scale = std::max(f.scale, (P.row(*j).transpose() - f.c).norm());
+    if (!(f.scale > 0)) continue;
+    f.n = N0.row(b).transpose();
+    f.e1 = f.n.unitOrthogonal();
+    f.e2 = f.n.cross(f.e1);
     Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
     double hh = 0;  // the plane's residual sum of squares (heights over the PCA plane through c)
     for (const int* j = nb.begin(sb); j != nb.end(sb); ++j) {
-      const Eigen::Vector3d d = (P.row(*j).transpose() - c) / scale;
-      const double u = d.dot(e1), v = d.dot(e2), h = d.dot(nn);
+      const Eigen::Vector3d d = (P.row(*j).transpose() - f.c) / f.scale;
+      const double u = d.dot(f.e1), v = d.dot(f.e2), h = d.dot(f.n);
       Eigen::Matrix<double, 6, 1> m;
       m << u * u, u * v, v * v, u, v, 1;
       A.noalias() += m * m.transpose();
@@ -144,23 +161,26 @@ void curvature_correct(const Points& P, const Neighbourhoods& nb, const Points& 
     }
     const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(A);
     if (ldlt.info() != Eigen::Success) continue;
-    const Eigen::Matrix<double, 6, 1> x = ldlt.solve(rhs);
-    if (!x.allFinite()) continue;
-    const double quadric_rss = std::max(0.0, hh - x.dot(rhs));
+    f.x = ldlt.solve(rhs);
+    if (!f.x.allFinite()) continue;
+    const double quadric_rss = std::max(0.0, hh - f.x.dot(rhs));
     // Curved only when the quadric's 3 extra unknowns explain significantly more than noise would:
     // the F statistic ((hh - q) / 3) / (q / (k - 6)) above `f_min`. A clean plane (hh ~ 0) keeps
     // the plane, and so does noise (F ~ F(3, k - 6)).
-    if (!(hh > 1e-14 * static_cast<double>(k) &&
-          (hh - quadric_rss) * static_cast<double>(k - 6) > 3 * f_min * quadric_rss))
-      continue;
-    const Eigen::Vector3d di = (P.row(i).transpose() - c) / scale;
-    const double u = di.dot(e1), v = di.dot(e2);
-    const double hu = 2 * x(0) * u + x(1) * v + x(3), hv = x(1) * u + 2 * x(2) * v + x(4);
-    // A tilt over 30 degrees is no gentle curvature (the ball bends over an edge): keep the plane.
-    if (hu * hu + hv * hv > kMaxTiltTan2) continue;
-    next.row(i) = (nn - hu * e1 - hv * e2).normalized().transpose();
+    f.curved = hh > 1e-14 * static_cast<double>(k) &&
+               (hh - quadric_rss) * static_cast<double>(k - 6) > 3 * f_min * quadric_rss;
   }
-  N = std::move(next);
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const Fit& f = fits[static_cast<std::size_t>(slot[static_cast<std::size_t>(best[static_cast<std::size_t>(i)])])];
+    if (!f.curved) continue;
+    const Eigen::Vector3d di = (P.row(i).transpose() - f.c) / f.scale;
+    const double u = di.dot(f.e1), v = di.dot(f.e2);
+    const double hu = 2 * f.x(0) * u + f.x(1) * v + f.x(3), hv = f.x(1) * u + 2 * f.x(2) * v + f.x(4);
+    // A tilt over 45 degrees is no gentle curvature (the ball bends over an edge): keep the plane.
+    if (hu * hu + hv * hv > kMaxTiltTan2) continue;
+    N.row(i) = (f.n - hu * f.e1 - hv * f.e2).normalized().transpose();
+  }
 }
 
 }  // namespace
