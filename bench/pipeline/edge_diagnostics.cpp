@@ -333,6 +333,27 @@ int main(int argc, char** argv) {
             if (a > 30) ++wrong_face[k];
             else ang[k].push_back(a);
           }
+          {  // off-zone wall points near curved rims: step-1 and own-ball PCA normal errors by rim distance
+            const Points Npca = pca_normals(d.P, nb);
+            const double bins[] = {0, 1, 2, 3, 4, 6};
+            std::vector<double> e1[5], ep[5];
+            for (Eigen::Index i = 0; i < n; ++i) {
+              if (ez.in_zone[static_cast<std::size_t>(i)]) continue;
+              const Eigen::Vector3d pi = ss.cloud.P.row(i).transpose();
+              const Eigen::Vector3d g = ss.cloud.N.row(i).transpose();
+              if (std::abs(g.z()) >= 0.5 || !curved[nearest_seg(pi)]) continue;
+              const double t = tdist[i] / delta;
+              int b = 0;
+              while (b < 5 && t >= bins[b + 1]) ++b;
+              if (b >= 5) continue;
+              e1[b].push_back(std::acos(std::clamp(std::abs(g.dot(d.N.row(i).transpose())), 0.0, 1.0)) * 180 / M_PI);
+              ep[b].push_back(std::acos(std::clamp(std::abs(g.dot(Npca.row(i).transpose())), 0.0, 1.0)) * 180 / M_PI);
+            }
+            for (int b = 0; b < 5; ++b)
+              std::printf("  off-zone wall pts, rim dist [%g,%g) d: %zu, step-1 normal err median %.2f p95 %.2f | own-ball PCA median %.2f p95 %.2f\n",
+                          bins[b], bins[b + 1], e1[b].size(), quantile(e1[b], 0.5), quantile(e1[b], 0.95), quantile(ep[b], 0.5),
+                          quantile(ep[b], 0.95));
+          }
           for (int k = 0; k < 2; ++k)
             std::printf("  curved-rim zone pts on the %s: %zu, other face's normal %zu, else error deg mean %.2f median %.2f p95 %.2f\n",
                         k ? "cap " : "wall", ang[k].size() + wrong_face[k], wrong_face[k], mean(ang[k]), quantile(ang[k], 0.5),
