@@ -41,7 +41,8 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// 6: step 1's final sharp normals and step 4's re-fit corrected for curvature
 /// (denoise.sharp_curvature_f 30) and step 3's target chosen by the plane p_i lies on
 /// (normal_regularization.pick plane).
-inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-6";
+/// 7: step 3's candidates from a ball of 1.5 r (normal_regularization.support_radius 1.5).
+inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-7";
 /// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
 /// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of
 /// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before.

@@ -105,6 +105,7 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
     s.number("epsilon", p.normal_regularization.epsilon);
     s.integer("max_iterations", p.normal_regularization.max_iterations);
     s.enumeration("pick", p.normal_regularization.pick, kPick);
+    s.number("support_radius", p.normal_regularization.support_radius);
     s.number("plane_min_fraction", p.normal_regularization.plane_min_fraction);
     s.boolean("refit_near_zone", p.normal_regularization.refit_near_zone);
     s.integer("refit_iterations", p.normal_regularization.refit_iterations);

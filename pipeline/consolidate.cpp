@@ -86,7 +86,7 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   NormalRegularizationResult nr;
   {
     ScopedTimer t(T.t3);
-    nr = regularize_normals(d.P, d.N, nbr.nb, ez.in_zone, params.normal_regularization);
+    nr = regularize_normals(d.P, d.N, nbr.nb, ez.in_zone, params.normal_regularization, nbr.r);
   }
   report(0.65);
 

@@ -1,11 +1,13 @@
 #include "pipeline/normal_regularization.h"
 
 #include "core/errors.h"
+#include "core/knn.h"
 
 #include <Eigen/Eigenvalues>
 
 #include <array>
 #include <cmath>
+#include <memory>
 #include <limits>
 
 namespace rfeps::pipeline {
@@ -17,6 +19,8 @@ void NormalRegularizationParams::validate() const {
   if (refit_iterations < 0) throw InvalidInputError("normal_regularization.refit_iterations must be >= 0");
   if (!(refit_angle_deg > 0 && refit_angle_deg <= 180))
     throw InvalidInputError("normal_regularization.refit_angle_deg must be in (0,180]");
+  if (!(support_radius >= 1) || !std::isfinite(support_radius))
+    throw InvalidInputError("normal_regularization.support_radius must be finite and >= 1");
   if (!(plane_min_fraction >= 0 && plane_min_fraction < 1))
     throw InvalidInputError("normal_regularization.plane_min_fraction must be in [0,1)");
 }
@@ -146,7 +150,7 @@ std::size_t refit_near_zone(const Points& P, const Neighbourhoods& nb, const std
 
 NormalRegularizationResult regularize_normals(const Points& P, const Points& N, const Neighbourhoods& nb,
                                               const std::vector<std::uint8_t>& in_zone,
-                                              const NormalRegularizationParams& params) {
+                                              const NormalRegularizationParams& params, double r) {
   params.validate();
   const Eigen::Index n = P.rows();
   if (N.rows() != n || nb.size() != static_cast<std::size_t>(n) || in_zone.size() != static_cast<std::size_t>(n))
@@ -158,10 +162,16 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
   res.N = Nin;
   std::vector<char> changed(static_cast<std::size_t>(n), 0), unsupported(static_cast<std::size_t>(n), 0);
   const bool transport = params.method == RegularizationMethod::Transport;
+  // support_radius (our deviation): the candidates of eq:three from a ball of support_radius x r.
+  const double support = r > 0 && params.support_radius != 1.0 ? params.support_radius * r : 0.0;
+  std::unique_ptr<KdTree> tree;
+  if (support > 0) tree = std::make_unique<KdTree>(P);
 #pragma omp parallel
   {
     std::vector<Eigen::Vector3d> normals;
     std::vector<double> weights;
+    std::vector<int> ids, qidx;
+    std::vector<double> qd2;
     ThreeMeans tm;
 #pragma omp for schedule(dynamic, 64)
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -169,8 +179,14 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
       if (!in_zone[s]) continue;
       normals.clear();
       weights.clear();
-      for (std::size_t e = nb.offset[s]; e < nb.offset[s + 1]; ++e) {
-        const int j = nb.index[e];
+      ids.clear();
+      if (tree) {
+        tree->radius(P.row(i).transpose(), support, qidx, qd2);
+        ids = qidx;
+      } else {
+        ids.assign(nb.begin(s), nb.end(s));
+      }
+      for (const int j : ids) {
         normals.push_back(Nin.row(j).transpose());
         if (!transport) {
           weights.push_back(1.0);
@@ -196,7 +212,7 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
         for (std::size_t e = 0; e < normals.size(); ++e) {
           const int a = tm.assign[e];
           if (a < 0) continue;
-          const int j = nb.index[nb.offset[s] + e];
+          const int j = ids[e];
           c[static_cast<std::size_t>(a)] += weights[e] * P.row(j).transpose();
           w[static_cast<std::size_t>(a)] += weights[e];
           total += 1;

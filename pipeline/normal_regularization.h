@@ -56,6 +56,15 @@ struct NormalRegularizationParams {
   /// closer than 30 degrees (block 0.941 -> 0.928), and a first-order fit of the target's normal
   /// field evaluated at p_i (block 0.931, cube 0.961).
   TargetPick pick = TargetPick::Plane;
+  /// The candidates of eq:three are the points within support_radius x r of p_i (our deviation;
+  /// 1 = the r-ball, the paper). An edge-zone point has few off-zone points in its own r-ball
+  /// (1-7 on the block's round walls), so its targets are means of a handful of normals taken on
+  /// one side of it. Measured, clean 50K (consolidation_figures, seed 7), edge points within 0.1
+  /// delta of the GT curves, 1 -> 1.5: cube 0.982 -> 0.991, block 0.941 -> 0.962, L-bracket 0.963
+  /// -> 0.971, cylinder 0.990 -> 1.000, wedge60 0.924 -> 0.939, wedge120 0.864 -> 0.881; median
+  /// distance cube 0.0028 -> 0.0019 delta, block 0.0051 -> 0.0029. At 0.5% noise (r = 3 delta)
+  /// the figures move within their seed-to-seed spread.
+  double support_radius = 1.5;
   /// TargetPick::Plane: targets holding fewer than this fraction of the eligible neighbours
   /// (count) are not candidates.
   double plane_min_fraction = 0.15;
@@ -99,9 +108,11 @@ bool most_significant_of_three(const std::vector<Eigen::Vector3d>& normals, cons
                                int max_iterations, Eigen::Vector3d& out);
 
 /// Step 3. `P`, `N`: #P by 3 positions and unit normals; `in_zone`: step-2 labels (#P);
-/// `nb`: neighbourhoods. Throws InvalidInputError on invalid parameters or mismatched sizes.
+/// `nb`: neighbourhoods; `r`: their ball radius, for support_radius (<= 0: the candidates are the
+/// rows of `nb`, whatever support_radius says). Throws InvalidInputError on invalid parameters or
+/// mismatched sizes.
 NormalRegularizationResult regularize_normals(const Points& P, const Points& N, const Neighbourhoods& nb,
                                               const std::vector<std::uint8_t>& in_zone,
-                                              const NormalRegularizationParams& params);
+                                              const NormalRegularizationParams& params, double r = 0.0);
 
 }  // namespace rfeps::pipeline

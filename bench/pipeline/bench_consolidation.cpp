@@ -40,7 +40,7 @@ const StageInputs& inputs(std::size_t n, int noise_permille) {
     s.nbr = build_neighbourhoods(s.P, p.neighbourhood);
     s.d = denoise(s.P, s.nbr, p.denoise);
     s.ez = edge_zone(s.d.P, s.d.N, s.nbr.nb, p.edge_zone);
-    s.nr = regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, p.normal_regularization);
+    s.nr = regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, p.normal_regularization, s.nbr.r);
     s.rp = refine_points(s.d.P, s.nr.N, s.nbr.nb, s.nbr.delta, s.ez.in_zone, p.refine_points);
   }
   return *slot;
@@ -61,7 +61,7 @@ void BM_EdgeZone(benchmark::State& st) {  // T2
 void BM_NormalRegularization(benchmark::State& st) {  // T3
   const StageInputs& s = inputs(static_cast<std::size_t>(st.range(0)), static_cast<int>(st.range(1)));
   for (auto _ : st)
-    benchmark::DoNotOptimize(regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, NormalRegularizationParams()));
+    benchmark::DoNotOptimize(regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, NormalRegularizationParams(), s.nbr.r));
 }
 void BM_RefinePoints(benchmark::State& st) {  // T4
   const StageInputs& s = inputs(static_cast<std::size_t>(st.range(0)), static_cast<int>(st.range(1)));

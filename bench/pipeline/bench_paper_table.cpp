@@ -110,7 +110,7 @@ const StageInputs& inputs(std::size_t n) {
   s.nbr = build_neighbourhoods(s.P, p.neighbourhood);
   s.d = denoise(s.P, s.nbr, p.denoise, s.N0);
   s.ez = edge_zone(s.d.P, s.d.N, s.nbr.nb, p.edge_zone);
-  s.nr = regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, p.normal_regularization);
+  s.nr = regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, p.normal_regularization, s.nbr.r);
   s.rp = refine_points(s.d.P, s.nr.N, s.nbr.nb, s.nbr.delta, s.ez.in_zone, p.refine_points);
   s.N4 = s.nr.N;
   {
@@ -146,7 +146,7 @@ void T2_edge_zone(benchmark::State& st) {
 void T3_normal_regularization(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
   const NormalRegularizationParams p;
-  for (auto _ : st) benchmark::DoNotOptimize(regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, p));
+  for (auto _ : st) benchmark::DoNotOptimize(regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, p, s.nbr.r));
 }
 
 void T4_refine_points(benchmark::State& st) {

@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
       const auto& nb = nbr.nb;
       const DenoiseResult d = denoise(P, nbr, params.denoise);
       const EdgeZoneResult ez = edge_zone(d.P, d.N, nb, params.edge_zone);
-      NormalRegularizationResult nr = regularize_normals(d.P, d.N, nb, ez.in_zone, params.normal_regularization);
+      NormalRegularizationResult nr = regularize_normals(d.P, d.N, nb, ez.in_zone, params.normal_regularization, nbr.r);
       const RefinePointsResult rp = refine_points(d.P, nr.N, nb, nbr.delta, ez.in_zone, params.refine_points);
       Points N5 = rp.N;
       if (params.renormalize_after_refinement) {

@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 
 namespace rfeps::pipeline {
@@ -129,6 +130,54 @@ TEST(NormalRegularization, EdgeZonePointTakesTheDominantFaceNormal) {
   p = NormalRegularizationParams();
   p.epsilon = -1;
   EXPECT_THROW(regularize_normals(P, N, nb, zone, p), InvalidInputError);
+}
+
+// support_radius: a zone point whose r-ball (r = 1) holds only zone points gets no target from
+// it (normal kept, counted in no_support), but one from the off-zone points 1.2-1.4 away when the
+// candidates come from a ball of 1.5 r; without r the rows of nb are used whatever the factor.
+TEST(NormalRegularization, SupportRadiusReachesOffZonePointsBeyondTheBall) {
+  const int n = 1 + 4 + 6;
+  Points P(n, 3), N(n, 3);
+  P.row(0) << 0, 0, 0;
+  N.row(0) = Eigen::RowVector3d(1, 0, 1).normalized();
+  for (int j = 0; j < 4; ++j) {  // zone neighbours inside the ball
+    const double t = 1.5707963267948966 * j;
+    P.row(1 + j) << 0.5 * std::cos(t), 0.5 * std::sin(t), 0;
+    N.row(1 + j) << 0, 1, 0;
+  }
+  for (int j = 0; j < 6; ++j) {  // off-zone points between r and 1.5 r
+    const double t = 1.0471975511965976 * j;
+    P.row(5 + j) << (1.2 + 0.04 * j) * std::cos(t), (1.2 + 0.04 * j) * std::sin(t), 0;
+    N.row(5 + j) << 0, 0, 1;
+  }
+  Neighbourhoods nb;
+  nb.offset = {0};
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j)
+      if ((P.row(i) - P.row(j)).norm() <= 1.0) {
+        nb.index.push_back(j);
+        nb.dist2.push_back((P.row(i) - P.row(j)).squaredNorm());
+      }
+    nb.offset.push_back(nb.index.size());
+  }
+  std::vector<std::uint8_t> zone(static_cast<std::size_t>(n), 0);
+  for (int j = 0; j <= 4; ++j) zone[static_cast<std::size_t>(j)] = 1;
+  NormalRegularizationParams p;
+  p.support_radius = 1.0;
+  const NormalRegularizationResult a = regularize_normals(P, N, nb, zone, p, 1.0);
+  EXPECT_EQ(a.N.row(0), N.row(0));
+  EXPECT_EQ(a.no_support, 1u);  // point 0; the other zone points reach some off-zone point
+  p.support_radius = 1.5;
+  const NormalRegularizationResult b = regularize_normals(P, N, nb, zone, p, 1.0);
+  EXPECT_NEAR((b.N.row(0) - Eigen::RowVector3d(0, 0, 1)).norm(), 0.0, 1e-12);
+  EXPECT_EQ(b.no_support, 0u);
+  const NormalRegularizationResult c = regularize_normals(P, N, nb, zone, p);  // no r: the rows of nb
+  EXPECT_EQ(c.N.row(0), N.row(0));
+  EXPECT_EQ(NormalRegularizationParams().support_radius, 1.5);  // the default
+  for (double bad : {0.9, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    p.support_radius = bad;
+    EXPECT_THROW(regularize_normals(P, N, nb, zone, p, 1.0), InvalidInputError) << bad;
+  }
 }
 
 // A zone point on face A (z = 0, x >= 0) at 0.3 from the edge x = z = 0, whose ball holds 4
