@@ -20,6 +20,14 @@ void ConsolidationParams::validate() const {
   perturbation.validate();
 }
 
+void renormalize_off_zone(const Points& P, const Neighbourhoods& nb, const std::vector<std::uint8_t>& in_zone,
+                          double curvature_f, Points& N) {
+  Points S = sharp_pca_normals(P, nb, curvature_f);
+  orient_normals_like(N, S);
+  for (Eigen::Index i = 0; i < S.rows(); ++i)
+    if (!in_zone[static_cast<std::size_t>(i)]) N.row(i) = S.row(i);
+}
+
 ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationParams& params,
                                 const ProgressCallback& progress) {
   params.validate();
@@ -95,12 +103,8 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
     ScopedTimer t(T.t4);
     rp = refine_points(d.P, nr.N, nbr.nb, nbr.delta, ez.in_zone, params.refine_points);
     nr.N = rp.N;  // refined where refine_points.free_normals, else unchanged
-    if (params.renormalize_after_refinement) {
-      Points S = sharp_pca_normals(rp.P, nbr.nb, params.denoise.sharp_curvature_f);
-      orient_normals_like(nr.N, S);
-      for (Eigen::Index i = 0; i < S.rows(); ++i)
-        if (!ez.in_zone[static_cast<std::size_t>(i)]) nr.N.row(i) = S.row(i);
-    }
+    if (params.renormalize_after_refinement)
+      renormalize_off_zone(rp.P, nbr.nb, ez.in_zone, params.denoise.sharp_curvature_f, nr.N);
   }
   res.refine_iterations = rp.iterations;
   report(0.95);

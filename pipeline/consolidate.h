@@ -82,6 +82,12 @@ struct ConsolidationResult {
   Points step1_normals;               ///< #P by 3 normals after step 1 (input frame), for diagnostics
 };
 
+/// The re-estimation after step 4 (ConsolidationParams::renormalize_after_refinement): the rows of
+/// `N` of the points outside the edge zone become the sharp normals of the refined positions `P`
+/// (sharp_pca_normals with `curvature_f`), oriented like `N`.
+void renormalize_off_zone(const Points& P, const Neighbourhoods& nb, const std::vector<std::uint8_t>& in_zone,
+                          double curvature_f, Points& N);
+
 /// Runs steps 0-5 on `cloud` (positions required; its normals are used only when
 /// params.denoise.orientation == InputNormals). `progress` (may be empty) is called after each
 /// stage with the completed fraction; returning false throws Cancelled.

@@ -277,11 +277,9 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
     for (Eigen::Index i = 0; i < P.rows(); ++i)
       if (res.N.row(i).dot(decoded.row(i)) < 0) x(3 * i) = -x(3 * i);
     if (params.sharp_normals) {
-      if (orientation_nb) {  // the sharp normals of nb, oriented like those of the orientation's balls
-        Points S = sharp_pca_normals(res.P, nb, params.sharp_curvature_f);
-        orient_normals_like(po.reference, S);
-        res.N = std::move(S);
-      } else if (params.sharp_curvature_f > 0) {  // po.reference corrected for curvature
+      // The sharp normals of nb, oriented like po.reference: those are of the orientation's balls
+      // (orientation_nb) and not corrected for curvature.
+      if (orientation_nb || params.sharp_curvature_f > 0) {
         Points S = sharp_pca_normals(res.P, nb, params.sharp_curvature_f);
         orient_normals_like(po.reference, S);
         res.N = std::move(S);

@@ -81,14 +81,21 @@ bool spherical_three_means(const std::vector<Eigen::Vector3d>& normals, const st
   return true;
 }
 
+namespace {
+// The target with the most entries (ties: the lowest index).
+std::size_t most_significant(const ThreeMeans& tm) {
+  std::size_t top = 0;
+  for (std::size_t d = 1; d < 3; ++d)
+    if (tm.count[d] > tm.count[top]) top = d;
+  return top;
+}
+}  // namespace
+
 bool most_significant_of_three(const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& weights,
                                int max_iterations, Eigen::Vector3d& out) {
   ThreeMeans tm;
   if (!spherical_three_means(normals, weights, max_iterations, tm)) return false;
-  std::size_t top = 0;
-  for (std::size_t d = 1; d < 3; ++d)
-    if (tm.count[d] > tm.count[top]) top = d;
-  out = tm.target[top];
+  out = tm.target[most_significant(tm)];
   return true;
 }
 
@@ -170,7 +177,7 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
   {
     std::vector<Eigen::Vector3d> normals;
     std::vector<double> weights;
-    std::vector<int> ids, qidx;
+    std::vector<int> ids;
     std::vector<double> qd2;
     ThreeMeans tm;
 #pragma omp for schedule(dynamic, 64)
@@ -179,10 +186,8 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
       if (!in_zone[s]) continue;
       normals.clear();
       weights.clear();
-      ids.clear();
       if (tree) {
-        tree->radius(P.row(i).transpose(), support, qidx, qd2);
-        ids = qidx;
+        tree->radius(P.row(i).transpose(), support, ids, qd2);
       } else {
         ids.assign(nb.begin(s), nb.end(s));
       }
@@ -200,9 +205,7 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
         unsupported[s] = 1;
         continue;
       }
-      std::size_t top = 0;
-      for (std::size_t d = 1; d < 3; ++d)
-        if (tm.count[d] > tm.count[top]) top = d;
+      std::size_t top = most_significant(tm);
       if (params.pick == TargetPick::Plane) {
         // The plane of each target through the weighted centroid of its neighbours.
         std::array<Eigen::Vector3d, 3> c;

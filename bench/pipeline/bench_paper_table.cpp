@@ -113,12 +113,7 @@ const StageInputs& inputs(std::size_t n) {
   s.nr = regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, p.normal_regularization, s.nbr.r);
   s.rp = refine_points(s.d.P, s.nr.N, s.nbr.nb, s.nbr.delta, s.ez.in_zone, p.refine_points);
   s.N4 = s.nr.N;
-  {
-    Points S = sharp_pca_normals(s.rp.P, s.nbr.nb, p.denoise.sharp_curvature_f);
-    orient_normals_like(s.N4, S);
-    for (Eigen::Index i = 0; i < S.rows(); ++i)
-      if (!s.ez.in_zone[static_cast<std::size_t>(i)]) s.N4.row(i) = S.row(i);
-  }
+  renormalize_off_zone(s.rp.P, s.nbr.nb, s.ez.in_zone, p.denoise.sharp_curvature_f, s.N4);
   s.consolidated = consolidate(s.raw, p).cloud;
   s.delta = ReconstructionParams{}.resolved_delta(s.consolidated.P);
   s.base = base_surface(s.consolidated, ReconstructionParams{}.base, s.delta).mesh;
@@ -157,12 +152,8 @@ void T4_refine_points(benchmark::State& st) {
     Points N = s.nr.N;  // the re-estimation below overwrites it
     st.ResumeTiming();
     RefinePointsResult rp = refine_points(s.d.P, N, s.nbr.nb, s.nbr.delta, s.ez.in_zone, cp.refine_points);
-    if (cp.renormalize_after_refinement) {  // as consolidate() times it with step 4
-      Points S = sharp_pca_normals(rp.P, s.nbr.nb, cp.denoise.sharp_curvature_f);
-      orient_normals_like(N, S);
-      for (Eigen::Index i = 0; i < S.rows(); ++i)
-        if (!s.ez.in_zone[static_cast<std::size_t>(i)]) N.row(i) = S.row(i);
-    }
+    if (cp.renormalize_after_refinement)  // as consolidate() times it with step 4
+      renormalize_off_zone(rp.P, s.nbr.nb, s.ez.in_zone, cp.denoise.sharp_curvature_f, N);
     benchmark::DoNotOptimize(rp.P.data());
     benchmark::DoNotOptimize(N.data());
   }

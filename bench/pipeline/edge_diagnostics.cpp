@@ -124,12 +124,8 @@ int main(int argc, char** argv) {
       NormalRegularizationResult nr = regularize_normals(d.P, d.N, nb, ez.in_zone, params.normal_regularization, nbr.r);
       const RefinePointsResult rp = refine_points(d.P, nr.N, nb, nbr.delta, ez.in_zone, params.refine_points);
       Points N5 = rp.N;
-      if (params.renormalize_after_refinement) {
-        Points Sn = sharp_pca_normals(rp.P, nb, params.denoise.sharp_curvature_f);
-        orient_normals_like(rp.N, Sn);
-        for (Eigen::Index i = 0; i < Sn.rows(); ++i)
-          if (!ez.in_zone[static_cast<std::size_t>(i)]) N5.row(i) = Sn.row(i);
-      }
+      if (params.renormalize_after_refinement)
+        renormalize_off_zone(rp.P, nb, ez.in_zone, params.denoise.sharp_curvature_f, N5);
       EdgePointsResult ep = generate_edge_points(rp.P, N5, nb, ez.in_zone, nbr.delta, params.edge_points);
       fill_edge_gaps(ep, rp.P, N5, nb, nbr.delta, nbr.r, params.edge_points);
       // Back to the GT frame.
