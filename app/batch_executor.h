@@ -42,7 +42,10 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// (denoise.sharp_curvature_f 30) and step 3's target chosen by the plane p_i lies on
 /// (normal_regularization.pick plane).
 /// 7: step 3's candidates from a ball of 1.5 r (normal_regularization.support_radius 1.5).
-inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-7";
+/// 8: step 2 admits corners to the edge zone (edge_zone.corner_targets), step 3 fits curved
+/// targets (normal_regularization.curvature_f 100, curvature_radius 2.5) and step 5 fills the
+/// gaps between edge points (edge_points.fill_gap_length 10, fill_spacing 1.4).
+inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-8";
 /// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
 /// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of
 /// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before.

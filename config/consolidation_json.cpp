@@ -97,6 +97,8 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
     s.boolean("distance_weights", p.edge_zone.distance_weights);
     s.number("angle_deg", p.edge_zone.angle_deg);
     s.number("cost_threshold", p.edge_zone.cost_threshold);
+    s.boolean("corner_targets", p.edge_zone.corner_targets);
+    s.number("corner_max_angle_deg", p.edge_zone.corner_max_angle_deg);
     s.enumeration("cost", p.edge_zone.cost, kZoneCost);
     s.integer("max_iterations", p.edge_zone.max_iterations);
   });
@@ -107,6 +109,9 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
     s.enumeration("pick", p.normal_regularization.pick, kPick);
     s.number("support_radius", p.normal_regularization.support_radius);
     s.number("plane_min_fraction", p.normal_regularization.plane_min_fraction);
+    s.number("curvature_f", p.normal_regularization.curvature_f);
+    s.number("curvature_radius", p.normal_regularization.curvature_radius);
+    s.number("curvature_angle_deg", p.normal_regularization.curvature_angle_deg);
     s.boolean("refit_near_zone", p.normal_regularization.refit_near_zone);
     s.integer("refit_iterations", p.normal_regularization.refit_iterations);
     s.number("refit_angle_deg", p.normal_regularization.refit_angle_deg);

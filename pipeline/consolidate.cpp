@@ -122,20 +122,31 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   res.edge_points_filled = ep.filled;
 
   const Eigen::Index n = P.rows(), m = ep.P.rows();
-  if (!order.empty()) {  // back to the input order; edge points ordered by their source's input row
+  const bool filled = ep.fill_far_source.size() == static_cast<std::size_t>(m);
+  if (!order.empty()) {  // back to the input order
     rp.P = unpermute_rows(rp.P, order);
     nr.N = unpermute_rows(nr.N, order);
     res.step1_normals = unpermute_rows(res.step1_normals, order);
     std::vector<std::uint8_t> zone(ez.in_zone.size());
     for (std::size_t k = 0; k < order.size(); ++k) zone[static_cast<std::size_t>(order[k])] = ez.in_zone[k];
     ez.in_zone = std::move(zone);
-    std::vector<int> by_source(static_cast<std::size_t>(m));
-    for (std::size_t e = 0; e < by_source.size(); ++e) {
+    for (std::size_t e = 0; e < static_cast<std::size_t>(m); ++e) {
       ep.source[e] = order[static_cast<std::size_t>(ep.source[e])];
-      by_source[e] = static_cast<int>(e);
+      if (filled && ep.fill_far_source[e] >= 0) ep.fill_far_source[e] = order[static_cast<std::size_t>(ep.fill_far_source[e])];
     }
+  }
+  if (!order.empty() || filled) {
+    // Edge points by their source's input row; the points fill_edge_gaps inserted after the
+    // generated one, by the far end of their gap and their place in it: an order that depends on
+    // neither the layout (spatial_order) nor the threads.
+    std::vector<int> by_source(static_cast<std::size_t>(m));
+    for (std::size_t e = 0; e < by_source.size(); ++e) by_source[e] = static_cast<int>(e);
     std::stable_sort(by_source.begin(), by_source.end(), [&](int a, int b) {
-      return ep.source[static_cast<std::size_t>(a)] < ep.source[static_cast<std::size_t>(b)];
+      const auto ua = static_cast<std::size_t>(a), ub = static_cast<std::size_t>(b);
+      if (ep.source[ua] != ep.source[ub]) return ep.source[ua] < ep.source[ub];
+      if (!filled) return false;
+      if (ep.fill_far_source[ua] != ep.fill_far_source[ub]) return ep.fill_far_source[ua] < ep.fill_far_source[ub];
+      return ep.fill_step[ua] < ep.fill_step[ub];
     });
     ep.P = permute_rows(ep.P, by_source);
     ep.N = permute_rows(ep.N, by_source);

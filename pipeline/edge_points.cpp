@@ -265,14 +265,25 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
   NP.topRows(m) = ep.P;
   NN.topRows(m) = ep.N;
   Eigen::Index o = m;
+  ep.fill_far_source.assign(static_cast<std::size_t>(m), -1);
+  ep.fill_step.assign(static_cast<std::size_t>(m), -1);
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const int a = pairs[k].first, b = pairs[k].second;
     const std::size_t cnt = added[k].size();
+    // The middle point of an odd count goes to the end lower along the chord's dominant axis (not
+    // to the lower index, which depends on the layout).
+    const Eigen::Vector3d chord = ep.P.row(b) - ep.P.row(a);
+    Eigen::Index axis = 0;
+    chord.cwiseAbs().maxCoeff(&axis);
+    const bool middle_to_a = chord(axis) > 0;
     for (std::size_t c = 0; c < cnt; ++c, ++o) {
-      const int end = 2 * (c + 1) <= cnt ? a : b;  // the nearer end
+      const bool near_a = 2 * (c + 1) < cnt + 1 || (2 * (c + 1) == cnt + 1 && middle_to_a);
+      const int end = near_a ? a : b, far = near_a ? b : a;  // the nearer end
       NP.row(o) = added[k][c].transpose();
       NN.row(o) = ep.N.row(end);
       ep.source.push_back(ep.source[static_cast<std::size_t>(end)]);
+      ep.fill_far_source.push_back(ep.source[static_cast<std::size_t>(far)]);
+      ep.fill_step.push_back(static_cast<int>(near_a ? c + 1 : cnt - c));
     }
   }
   ep.P = std::move(NP);

@@ -58,16 +58,19 @@ struct EdgePointsParams {
   /// (units of delta), points are inserted between them along the cubic Hermite curve of the two
   /// line directions, fill_spacing apart. Step 2 finds no edge zone where the random sampling
   /// leaves a stretch of an edge with only a few points, all of which carry one face's normal.
-  /// Measured (consolidation_figures / edge_diagnostics, clean, 50K points, seed 7, defaults of
-  /// rfeps-consolidation-4), off -> 10: largest gap along the GT edges cube 6.55 -> 2.00 delta
-  /// (gaps > 3 delta 24 -> 0), block 5.22 -> 5.08 (63 -> 3), L-bracket 5.16 -> 3.97; generated
-  /// points within 0.1 delta of the GT curves cube 0.976 -> 0.972, block 0.901 -> 0.895 (of the
-  /// inserted ones 0.925 and 0.839). End to end (14 models of builtin_and_cgal4, RFEPS + RPD,
-  /// results/defaults4_study_builtin_cgal4/, adaptive_cap vs adaptive_cap_fill), means: clean EF1
-  /// 0.711 -> 0.714, F1 0.847 -> 0.848, CD x1e4 0.210 -> 0.365 (rotor 1.44 -> 3.05, wedge150 0.45
-  /// -> 1.02); 0.5% EF1 0.535 -> 0.541; 1% level. So it stays off by default.
-  double fill_gap_length = 0.0;
-  double fill_spacing = 1.0;     ///< spacing of the inserted points, units of delta
+  /// Default 10 with fill_spacing 1.4 since rfeps-consolidation-8 (so only gaps over 2.8 delta
+  /// are filled). Measured (consolidation_figures, clean 50K, seed 7), off -> 10 / 1.4: largest
+  /// gap along the GT edges cube 6.55 -> 2.72 delta, block 5.14 -> 2.80, L-bracket 4.41 -> 4.04;
+  /// generated points within 0.1 delta of the GT curves cube 0.997 -> 0.997, block 0.993 ->
+  /// 0.991, L-bracket 0.998 -> 0.997. Seeds 1, 2, 3: cube gaps 2.79 / 2.77 / 2.77, block 2.74 /
+  /// 4.85 / 4.58 (the last two at edge ends next to corners, where no pair of edge points brackets
+  /// the gap), within 0.1 delta block 0.990 / 0.984 / 0.995. End to end (14 models of
+  /// builtin_and_cgal4, RFEPS + RPD, defaults8_study with fill_spacing 1), means, off -> on: clean
+  /// CD x1e4 0.197 -> 0.156, EF1 0.714 -> 0.714; 0.5% EF1 0.545 -> 0.554; 1% EF1 0.211 -> 0.213.
+  /// (Under rfeps-consolidation-4, with less accurate edge points, it raised the clean CD from
+  /// 0.210 to 0.365 and stayed off.)
+  double fill_gap_length = 10.0;
+  double fill_spacing = 1.4;     ///< spacing of the inserted points, units of delta
   double fill_angle_deg = 10.0;  ///< tolerance of the line-direction tests of fill_edge_gaps
   /// Throws InvalidInputError on mu <= 0, max_shift < 0, min_other_side < 0, an angle outside (0,180),
   /// a truncation outside (0,1), a negative or non-finite fill_gap_length,
@@ -81,6 +84,9 @@ struct EdgePointsResult {
   std::vector<int> source;  ///< index of the source edge-zone point of each
   std::size_t dropped = 0;  ///< removed by max_shift or min_other_side
   std::size_t filled = 0;   ///< inserted by fill_edge_gaps (included in P)
+  /// Per point, for a layout-independent order: -1 for generated points; for inserted ones the
+  /// source of the far end of their gap and their count (1, 2, ...) from the near end.
+  std::vector<int> fill_far_source, fill_step;
 };
 
 /// Closed-form solution of equa:6 for one point: `p` the source, `Pj`/`Nj` neighbour positions and

@@ -1,6 +1,7 @@
 #include "pipeline/edge_zone.h"
 
 #include "core/errors.h"
+#include "pipeline/normal_regularization.h"
 
 #include <algorithm>
 #include <cmath>
@@ -28,6 +29,8 @@ void EdgeZoneParams::validate() const {
   if (!(angle_deg > 0 && angle_deg < 180)) throw InvalidInputError("edge_zone.angle_deg must be in (0,180)");
   if (!(cost_threshold >= 0) || !std::isfinite(cost_threshold))
     throw InvalidInputError("edge_zone.cost_threshold must be finite and >= 0");
+  if (!(corner_max_angle_deg > angle_deg && corner_max_angle_deg <= 180))
+    throw InvalidInputError("edge_zone.corner_max_angle_deg must be in (angle_deg, 180]");
   if (max_iterations < 1) throw InvalidInputError("edge_zone.max_iterations must be >= 1");
 }
 
@@ -111,6 +114,28 @@ TwoTargetFit fit_two_targets(const std::vector<Eigen::Vector3d>& normals, const 
   return fit;
 }
 
+namespace {
+
+// EdgeZoneParams::corner_targets: three targets explain the neighbourhood (Cost normalized like
+// the two-target one) and are pairwise between angle_deg and corner_max_angle_deg apart.
+bool corner_fit(const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& weights,
+                const EdgeZoneParams& params, ThreeMeans& tm) {
+  if (!spherical_three_means(normals, weights, params.max_iterations, tm)) return false;
+  for (std::size_t a = 0; a < 3; ++a)
+    for (std::size_t b = a + 1; b < 3; ++b) {
+      const double ang = angle_between_deg(tm.target[a], tm.target[b]);
+      if (!(ang > params.angle_deg && ang <= params.corner_max_angle_deg)) return false;
+    }
+  double f = 0, w = 0;
+  for (std::size_t j = 0; j < normals.size(); ++j) {
+    f += weights[j] * (normals[j] - tm.target[static_cast<std::size_t>(tm.assign[j])]).squaredNorm();
+    w += weights[j];
+  }
+  return (params.cost == EdgeZoneCost::WeightedMean ? f / w : f) <= params.cost_threshold;
+}
+
+}  // namespace
+
 EdgeZoneResult edge_zone(const Points& P, const Points& N, const Neighbourhoods& nb, const EdgeZoneParams& params) {
   params.validate();
   const Eigen::Index n = P.rows();
@@ -120,11 +145,12 @@ EdgeZoneResult edge_zone(const Points& P, const Points& N, const Neighbourhoods&
   res.in_zone.assign(static_cast<std::size_t>(n), 0);
   res.angle_deg.assign(static_cast<std::size_t>(n), 0.0);
   res.cost.assign(static_cast<std::size_t>(n), 0.0);
-  std::vector<char> thin(static_cast<std::size_t>(n), 0);
+  std::vector<char> thin(static_cast<std::size_t>(n), 0), corner(static_cast<std::size_t>(n), 0);
 #pragma omp parallel
   {
     std::vector<Eigen::Vector3d> normals;
     std::vector<double> weights, assign;
+    ThreeMeans tm;
 #pragma omp for schedule(dynamic, 256)
     for (Eigen::Index i = 0; i < n; ++i) {
       const auto s = static_cast<std::size_t>(i);
@@ -152,16 +178,22 @@ EdgeZoneResult edge_zone(const Points& P, const Points& N, const Neighbourhoods&
       res.angle_deg[s] = angle;
       res.cost[s] = cost;
       if (angle > params.angle_deg) {
-        if (cost <= params.cost_threshold)
+        if (cost <= params.cost_threshold) {
           res.in_zone[s] = 1;  // situation 2
-        else
+        } else if (params.corner_targets && params.method == EdgeZoneMethod::Transport &&
+                 corner_fit(normals, weights, params, tm)) {
+          res.in_zone[s] = 1;
+          corner[s] = 1;
+        } else {
           thin[s] = 1;  // situation 3
+        }
       }
     }
   }
   for (std::size_t s = 0; s < res.in_zone.size(); ++s) {
     res.count += res.in_zone[s];
     res.thin += static_cast<std::size_t>(thin[s]);
+    res.corner += static_cast<std::size_t>(corner[s]);
   }
   return res;
 }

@@ -52,8 +52,22 @@ struct EdgeZoneParams {
   double cost_threshold = 0.25;  ///< Cost(p_i) threshold of situations 2 and 3
   EdgeZoneCost cost = EdgeZoneCost::WeightedMean;  ///< normalization of Cost (see EdgeZoneCost)
   int max_iterations = 50;       ///< cap on alternations (and on 2-means iterations)
-  /// Throws InvalidInputError on epsilon <= 0, an angle outside (0,180), cost_threshold < 0 or
-  /// max_iterations < 1.
+  /// Corners (our deviation; false = the paper's three situations). Where three faces meet, two
+  /// targets leave the third face's normals unexplained, so Cost exceeds 0.25 and the paper's
+  /// situation 3 (thin tubes) labels the point off-edge: its blended step-1 normal then enters
+  /// steps 4 and 5 of its edge-zone neighbours unregularized (measured on the clean 50K block:
+  /// off-zone points within 1 delta of a corner with normals 20-24 degrees from every face, and 37
+  /// of the 70 generated points farther than 0.1 delta from the GT curves within 3 delta of a
+  /// corner). With corner_targets, a point of situation 3 is in the edge zone when the weighted
+  /// spherical 3-means of the same normals and weights (spherical_three_means) has a Cost of at
+  /// most cost_threshold and its three targets are pairwise between angle_deg and
+  /// corner_max_angle_deg apart: a thin tube's normals go round the axis and leave a 3-target
+  /// Cost near 0.35, a thin sheet's two sides are nearly opposite. See the measurements at
+  /// NormalRegularizationParams::curvature_f.
+  bool corner_targets = true;
+  double corner_max_angle_deg = 150.0;  ///< largest angle between two of the three corner targets
+  /// Throws InvalidInputError on epsilon <= 0, an angle outside (0,180), cost_threshold < 0,
+  /// max_iterations < 1 or corner_max_angle_deg outside (angle_deg, 180].
   void validate() const;
 };
 
@@ -88,6 +102,7 @@ struct EdgeZoneResult {
   std::vector<double> cost;           ///< Cost(p_i) per point (normalized per EdgeZoneCost)
   std::size_t count = 0;              ///< number of edge-zone points
   std::size_t thin = 0;               ///< points rejected by situation 3
+  std::size_t corner = 0;             ///< situation-3 points admitted by the corner rule (in count)
 };
 
 /// Step 2 on every point. `P`, `N`: #P by 3 positions and unit normals (after step 1);

@@ -2,6 +2,7 @@
 
 #include "core/errors.h"
 #include "core/knn.h"
+#include "pipeline/pca_normals.h"
 
 #include <Eigen/Eigenvalues>
 
@@ -23,6 +24,12 @@ void NormalRegularizationParams::validate() const {
     throw InvalidInputError("normal_regularization.support_radius must be finite and >= 1");
   if (!(plane_min_fraction >= 0 && plane_min_fraction < 1))
     throw InvalidInputError("normal_regularization.plane_min_fraction must be in [0,1)");
+  if (!(curvature_f >= 0) || !std::isfinite(curvature_f))
+    throw InvalidInputError("normal_regularization.curvature_f must be finite and >= 0");
+  if (!(curvature_radius > 0) || !std::isfinite(curvature_radius))
+    throw InvalidInputError("normal_regularization.curvature_radius must be finite and > 0");
+  if (!(curvature_angle_deg > 0 && curvature_angle_deg < 90))
+    throw InvalidInputError("normal_regularization.curvature_angle_deg must be in (0,90)");
 }
 
 bool spherical_three_means(const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& weights,
@@ -171,14 +178,18 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
   const bool transport = params.method == RegularizationMethod::Transport;
   // support_radius (our deviation): the candidates of eq:three from a ball of support_radius x r.
   const double support = r > 0 && params.support_radius != 1.0 ? params.support_radius * r : 0.0;
+  // curvature_f (our deviation): the quadric of the chosen target's off-edge points near p_i.
+  const bool curved_targets = params.curvature_f > 0 && transport && r > 0;
+  const double cos_member = std::cos(params.curvature_angle_deg * 3.14159265358979323846 / 180.0);
   std::unique_ptr<KdTree> tree;
-  if (support > 0) tree = std::make_unique<KdTree>(P);
+  if (support > 0 || curved_targets) tree = std::make_unique<KdTree>(P);
 #pragma omp parallel
   {
     std::vector<Eigen::Vector3d> normals;
     std::vector<double> weights;
     std::vector<int> ids;
     std::vector<double> qd2;
+    std::vector<int> members;
     ThreeMeans tm;
 #pragma omp for schedule(dynamic, 64)
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -186,7 +197,7 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
       if (!in_zone[s]) continue;
       normals.clear();
       weights.clear();
-      if (tree) {
+      if (support > 0) {
         tree->radius(P.row(i).transpose(), support, ids, qd2);
       } else {
         ids.assign(nb.begin(s), nb.end(s));
@@ -231,7 +242,21 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
           }
         }
       }
-      res.N.row(i) = tm.target[top].transpose();
+      Eigen::Vector3d target = tm.target[top];
+      if (curved_targets) {
+        // curvature_f (our deviation): the chosen target's off-edge points fitted by a quadric
+        // height field over the target's frame, its normal at p_i where it is significantly curved.
+        members.clear();
+        tree->radius(P.row(i).transpose(), params.curvature_radius * r, ids, qd2);
+        for (const int j : ids)
+          if (!in_zone[static_cast<std::size_t>(j)] && Nin.row(j).dot(target.transpose()) > cos_member)
+            members.push_back(j);
+        const HeightQuadric q =
+            fit_height_quadric(P, members.data(), members.data() + members.size(), target, params.curvature_f);
+        Eigen::Vector3d m;
+        if (q.normal_at(P.row(i).transpose(), m)) target = m;
+      }
+      res.N.row(i) = target.transpose();
       changed[s] = 1;
     }
   }

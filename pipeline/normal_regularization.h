@@ -68,6 +68,26 @@ struct NormalRegularizationParams {
   /// TargetPick::Plane: targets holding fewer than this fraction of the eligible neighbours
   /// (count) are not candidates.
   double plane_min_fraction = 0.15;
+  /// Curved targets (our deviation; 0 = off, the paper's target normal). A target is the mean of
+  /// its neighbours' normals, i.e. the surface normal near their centroid, which on a curved face
+  /// is off by (distance of p_i from that centroid) / R: the edge-zone points on the walls of the
+  /// clean 50K block's round hole, pocket and slot got targets off by a median of 2.9 and a 95th
+  /// percentile of 11 degrees, and equa:6 on their rims put 0.855 of the points within 0.1 delta.
+  /// With curvature_f > 0, the off-edge points within curvature_radius x r of p_i whose normals
+  /// lie within curvature_angle_deg of the chosen target (at least 8; the 1.5 r candidates hold
+  /// fewer than 8 for a third of the block's zone points) are fitted by a quadric height field over
+  /// the target's frame (fit_height_quadric), and where its F test passes at curvature_f, the
+  /// quadric's normal at p_i replaces the target (unless it tilts over 45 degrees). Clean planes
+  /// never pass, and noise on a plane passes with probability < 1e-4 at F > 100 once k >= 12.
+  /// Measured with EdgeZoneParams::corner_targets (consolidation_figures, clean 50K, seed 7),
+  /// edge points within 0.1 delta of the GT curves, off -> on: block 0.962 -> 0.985 (rims 0.855
+  /// -> 0.978; zone wall normals median 2.9 -> 0.9, p95 11 -> 2.6 degrees), L-bracket 0.971 ->
+  /// 0.994, cube 0.991 -> 0.991; radius 2 gave block 0.982, 3 gave 0.984; F 30 / 300 / 1000 gave
+  /// 0.979 / 0.985 / 0.987 at radius 2.5. At 0.25-1% noise the figures move within their
+  /// seed-to-seed spread.
+  double curvature_f = 100.0;
+  double curvature_radius = 2.5;     ///< support of the curved-target fit, units of r
+  double curvature_angle_deg = 30.0; ///< its members' normals lie this close to the target
   /// Before eq:three, re-fit the normals of the off-edge points that have an edge-zone neighbour
   /// (an experimental deviation, off by default: measured worse than the sharp normals of step 1 alone): their step-1 (PCA) normals are blended across the edge
   /// because their r-ball straddles it, and step 5 intersects their tangent planes. The re-fit is
@@ -77,7 +97,8 @@ struct NormalRegularizationParams {
   int refit_iterations = 2;       ///< sweeps of the re-fit (>= 1 when refit_near_zone)
   double refit_angle_deg = 30.0;  ///< support of the re-fit: neighbours with normals within this angle
   /// Throws InvalidInputError on epsilon <= 0, max_iterations < 1, refit_iterations < 0, a
-  /// refit angle outside (0,180] or plane_min_fraction outside [0,1).
+  /// refit angle outside (0,180], plane_min_fraction outside [0,1), a negative curvature_f,
+  /// curvature_radius <= 0 or curvature_angle_deg outside (0,90).
   void validate() const;
 };
 

@@ -108,20 +108,66 @@ std::vector<double> ball_plane_variance(const Points& P, const Neighbourhoods& n
   return variance;
 }
 
+HeightQuadric fit_height_quadric(const Points& P, const int* first, const int* last, const Eigen::Vector3d& n,
+                                 double f_min) {
+  HeightQuadric f;
+  const auto k = static_cast<std::size_t>(last - first);
+  if (k < 8) return f;  // 6 unknowns: too few points for a meaningful comparison with the plane
+  for (const int* j = first; j != last; ++j) f.c += P.row(*j).transpose();
+  f.c /= static_cast<double>(k);
+  for (const int* j = first; j != last; ++j) f.scale = std::max(f.scale, (P.row(*j).transpose() - f.c).norm());
+  if (!(f.scale > 0)) return f;
+  f.n = n;
+  f.e1 = f.n.unitOrthogonal();
+  f.e2 = f.n.cross(f.e1);
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+  double hh = 0;  // heights over the plane through c
+  for (const int* j = first; j != last; ++j) {
+    const Eigen::Vector3d d = (P.row(*j).transpose() - f.c) / f.scale;
+    const double u = d.dot(f.e1), v = d.dot(f.e2), h = d.dot(f.n);
+    Eigen::Matrix<double, 6, 1> m;
+    m << u * u, u * v, v * v, u, v, 1;
+    A.noalias() += m * m.transpose();
+    rhs += h * m;
+    hh += h * h;
+  }
+  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(A);
+  if (ldlt.info() != Eigen::Success) return f;
+  f.x = ldlt.solve(rhs);
+  if (!f.x.allFinite()) return f;
+  // The best plane h = x3 u + x4 v + x5: the lower right 3x3 block.
+  const Eigen::LDLT<Eigen::Matrix3d> lin(A.bottomRightCorner<3, 3>());
+  if (lin.info() != Eigen::Success) return f;
+  const Eigen::Vector3d xl = lin.solve(rhs.tail<3>());
+  if (!xl.allFinite()) return f;
+  const double plane_rss = std::max(0.0, hh - xl.dot(rhs.tail<3>()));
+  const double quadric_rss = std::max(0.0, hh - f.x.dot(rhs));
+  // Curved only when the quadric's 3 extra unknowns explain significantly more than noise would:
+  // F ~ F(3, k - 6) on a noisy plane.
+  f.curved = plane_rss > 1e-14 * static_cast<double>(k) &&
+             (plane_rss - quadric_rss) * static_cast<double>(k - 6) > 3 * f_min * quadric_rss;
+  return f;
+}
+
+bool HeightQuadric::normal_at(const Eigen::Vector3d& p, Eigen::Vector3d& out) const {
+  constexpr double kMaxTiltTan2 = 1.0;  // tan^2(45 degrees)
+  if (!curved) return false;
+  const Eigen::Vector3d d = (p - c) / scale;
+  const double u = d.dot(e1), v = d.dot(e2);
+  const double hu = 2 * x(0) * u + x(1) * v + x(3), hv = x(1) * u + 2 * x(2) * v + x(4);
+  if (hu * hu + hv * hv > kMaxTiltTan2) return false;
+  out = (n - hu * e1 - hv * e2).normalized();
+  return true;
+}
+
 namespace {
 
 // sharp_pca_normals' curvature correction (see pca_normals.h): a quadric height field over the
-// best ball's PCA frame, evaluated at p_i, where it fits much better than the plane.
+// best ball's PCA frame, evaluated at p_i, where it fits much better than the plane. One fit per
+// ball that is some point's best (many points share one), then one evaluation per point.
 void curvature_correct(const Points& P, const Neighbourhoods& nb, const Points& N0, const std::vector<int>& best,
                        double f_min, Points& N) {
-  constexpr double kMaxTiltTan2 = 1.0;  // tan^2(45 degrees)
-  // One fit per ball that is some point's best (many points share one), then one evaluation per point.
-  struct Fit {
-    Eigen::Vector3d c, e1, e2, n;
-    Eigen::Matrix<double, 6, 1> x;
-    double scale = 0;
-    bool curved = false;
-  };
   const std::size_t np = static_cast<std::size_t>(P.rows());
   std::vector<int> slot(np, -1), balls;
   for (std::size_t i = 0; i < np; ++i) {
@@ -131,55 +177,19 @@ void curvature_correct(const Points& P, const Neighbourhoods& nb, const Points& 
       balls.push_back(static_cast<int>(b));
     }
   }
-  std::vector<Fit> fits(balls.size());
+  std::vector<HeightQuadric> fits(balls.size());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t t = 0; t < static_cast<std::ptrdiff_t>(balls.size()); ++t) {
-    const int b = balls[static_cast<std::size_t>(t)];
-    const auto sb = static_cast<std::size_t>(b);
-    Fit& f = fits[static_cast<std::size_t>(t)];
-    const std::size_t k = nb.count(sb);
-    if (k < 8) continue;  // 6 unknowns: too few points for a meaningful comparison with the plane
-    f.c.setZero();
-    for (const int* j = nb.begin(sb); j != nb.end(sb); ++j) f.c += P.row(*j).transpose();
-    f.c /= static_cast<double>(k);
-    for (const int* j = nb.begin(sb); j != nb.end(sb); ++j) f.scale = std::max(f.scale, (P.row(*j).transpose() - f.c).norm());
-    if (!(f.scale > 0)) continue;
-    f.n = N0.row(b).transpose();
-    f.e1 = f.n.unitOrthogonal();
-    f.e2 = f.n.cross(f.e1);
-    Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
-    double hh = 0;  // the plane's residual sum of squares (heights over the PCA plane through c)
-    for (const int* j = nb.begin(sb); j != nb.end(sb); ++j) {
-      const Eigen::Vector3d d = (P.row(*j).transpose() - f.c) / f.scale;
-      const double u = d.dot(f.e1), v = d.dot(f.e2), h = d.dot(f.n);
-      Eigen::Matrix<double, 6, 1> m;
-      m << u * u, u * v, v * v, u, v, 1;
-      A.noalias() += m * m.transpose();
-      rhs += h * m;
-      hh += h * h;
-    }
-    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(A);
-    if (ldlt.info() != Eigen::Success) continue;
-    f.x = ldlt.solve(rhs);
-    if (!f.x.allFinite()) continue;
-    const double quadric_rss = std::max(0.0, hh - f.x.dot(rhs));
-    // Curved only when the quadric's 3 extra unknowns explain significantly more than noise would:
-    // the F statistic ((hh - q) / 3) / (q / (k - 6)) above `f_min`. A clean plane (hh ~ 0) keeps
-    // the plane, and so does noise (F ~ F(3, k - 6)).
-    f.curved = hh > 1e-14 * static_cast<double>(k) &&
-               (hh - quadric_rss) * static_cast<double>(k - 6) > 3 * f_min * quadric_rss;
+    const auto sb = static_cast<std::size_t>(balls[static_cast<std::size_t>(t)]);
+    fits[static_cast<std::size_t>(t)] =
+        fit_height_quadric(P, nb.begin(sb), nb.end(sb), N0.row(static_cast<Eigen::Index>(sb)).transpose(), f_min);
   }
 #pragma omp parallel for schedule(static)
   for (Eigen::Index i = 0; i < P.rows(); ++i) {
-    const Fit& f = fits[static_cast<std::size_t>(slot[static_cast<std::size_t>(best[static_cast<std::size_t>(i)])])];
-    if (!f.curved) continue;
-    const Eigen::Vector3d di = (P.row(i).transpose() - f.c) / f.scale;
-    const double u = di.dot(f.e1), v = di.dot(f.e2);
-    const double hu = 2 * f.x(0) * u + f.x(1) * v + f.x(3), hv = f.x(1) * u + 2 * f.x(2) * v + f.x(4);
-    // A tilt over 45 degrees is no gentle curvature (the ball bends over an edge): keep the plane.
-    if (hu * hu + hv * hv > kMaxTiltTan2) continue;
-    N.row(i) = (f.n - hu * f.e1 - hv * f.e2).normalized().transpose();
+    const HeightQuadric& f =
+        fits[static_cast<std::size_t>(slot[static_cast<std::size_t>(best[static_cast<std::size_t>(i)])])];
+    Eigen::Vector3d m;
+    if (f.normal_at(P.row(i).transpose(), m)) N.row(i) = m.transpose();
   }
 }
 

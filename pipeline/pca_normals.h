@@ -118,6 +118,30 @@ std::vector<double> ball_plane_variance(const Points& P, const Neighbourhoods& n
 /// Throws InvalidInputError unless curvature_f is finite and >= 0.
 Points sharp_pca_normals(const Points& P, const Neighbourhoods& nb, double curvature_f = 0.0);
 
+/// A quadric height field h(u,v) = x0 u^2 + x1 uv + x2 v^2 + x3 u + x4 v + x5 over the frame
+/// (c; e1, e2, n) of a point set, c its centroid and n a given unit normal, in units of `scale`
+/// (the largest distance from c). Shared by the curvature corrections of sharp_pca_normals and
+/// of step 3's targets (NormalRegularizationParams::curvature_f).
+struct HeightQuadric {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero(), e1 = Eigen::Vector3d::Zero(), e2 = Eigen::Vector3d::Zero(),
+                  n = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 6, 1> x = Eigen::Matrix<double, 6, 1>::Zero();
+  double scale = 0;
+  /// The quadric explains significantly more than the best plane: k >= 8 points and the F
+  /// statistic ((rss_plane - rss_quadric) / 3) / (rss_quadric / (k - 6)) above f_min, where
+  /// rss_plane is the least-squares plane h = x3 u + x4 v + x5 (for a PCA frame, the PCA plane).
+  /// A clean plane (rss_plane ~ 0) is never curved.
+  bool curved = false;
+  /// The quadric's unit normal above p (oriented like n); false when it tilts more than 45
+  /// degrees from n (a set bent over an edge, not a gentle curvature) or the fit is not curved.
+  bool normal_at(const Eigen::Vector3d& p, Eigen::Vector3d& out) const;
+};
+
+/// Fits a HeightQuadric to the rows `first..last` of `P` (indices) over the frame of unit `n`,
+/// with the F-test threshold `f_min` (> 0).
+HeightQuadric fit_height_quadric(const Points& P, const int* first, const int* last, const Eigen::Vector3d& n,
+                                 double f_min);
+
 /// Orients `N` (#P by 3, unit, modified in place) consistently by MST propagation over `nb`
 /// (edge weight 1 - |n_i . n_j|). Serial and deterministic. Returns the number of connected
 /// components (each seeded independently).

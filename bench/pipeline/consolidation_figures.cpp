@@ -1,12 +1,14 @@
 // Accuracy and timing figures of the consolidation (paper steps 1-5) on analytic shapes:
-//   consolidation_figures [N] [shapes,comma,separated] [noise levels,comma,separated] [JSON section] [hist]
+//   consolidation_figures [N] [shapes,comma,separated] [noise levels,comma,separated] [JSON section]
+//                         [hist] [seed=S]
 // prints one line per (shape, noise): edge points' distance to the GT feature edges (in delta),
 // coverage gap, mean squared distance to the GT surface before/after, orientation agreement of
 // the step-1 normals with the GT normals (orient: n.g > 0; flip: n.g < -0.5; flipO: flips among
 // the points farther than 2 delta from the GT curves; inw: flips no GT face within 2 delta
 // supports; amb: -0.5 <= n.g <= 0, see tests/pipeline/orientation_checks.h), edge-zone
 // precision/recall against "within r of a GT edge", and per-stage times. With a 5th argument
-// "hist", each line is followed by the clear flips by distance to the GT curves.
+// "hist", each line is followed by the clear flips by distance to the GT curves; "seed=S" samples
+// with seed S instead of 7.
 #include "core/allocator.h"
 #include "config/consolidation_json.h"
 #include "pipeline/consolidate.h"
@@ -19,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -37,14 +40,24 @@ int main(int argc, char** argv) {
   const auto levels = split(argc > 3 ? argv[3] : "0,0.0025,0.005,0.01");
   pipeline::ConsolidationParams params;
   if (argc > 4) params = config::consolidation_from_json(nlohmann::json::parse(argv[4]));
-  const bool hist = argc > 5 && std::string(argv[5]) == "hist";
+  bool hist = false;
+  std::uint64_t seed = 7;
+  for (int a = 5; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg == "hist") hist = true;
+    else if (arg.rfind("seed=", 0) == 0) seed = std::stoull(arg.substr(5));
+    else {
+      std::fprintf(stderr, "consolidation_figures: unknown argument '%s' (hist | seed=S)\n", arg.c_str());
+      return 2;
+    }
+  }
   std::printf("%-9s %6s %6s %6s %6s %8s %8s %8s %7s %7s %7s %7s %7s %9s %9s %7s %6s %6s | %5s %5s %5s %5s %5s %5s %5s\n", "shape",
               "noise", "zone", "edge", "in.1d", "med/d", "p95/d", "gap/d", "orient", "flip", "flipO", "inw", "amb", "msd_in", "msd_out", "msdE/d2",
               "prec", "rec", "T0", "T1", "T2", "T3", "T4", "T5", "tot");
   for (const auto& name : shapes)
     for (const auto& lv : levels) {
       const double level = std::stod(lv);
-      const test::SampledShape s = test::sample(test::builtin_shape(name), n, level, 7);
+      const test::SampledShape s = test::sample(test::builtin_shape(name), n, level, seed);
       PointCloud in;
       in.P = s.cloud.P;
       const pipeline::ConsolidationResult r = pipeline::consolidate(in, params);

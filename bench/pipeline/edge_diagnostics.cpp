@@ -1,6 +1,6 @@
 // Diagnostics of the edge-point generation (paper steps 3-5) on built-in shapes: runs the stages
 // of consolidate() one by one and explains where the inaccurate edge points and the gaps come from.
-//   edge_diagnostics [N] [shapes] [noise levels] [JSON consolidation section]
+//   edge_diagnostics [N] [shapes] [noise levels] [JSON consolidation section] [sampling seed, default 7]
 #include "core/allocator.h"
 #include "config/consolidation_json.h"
 #include "core/normalize.h"
@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -107,10 +108,11 @@ int main(int argc, char** argv) {
   const auto levels = split(argc > 3 ? argv[3] : "0");
   ConsolidationParams params;
   if (argc > 4) params = config::consolidation_from_json(nlohmann::json::parse(argv[4]));
+  const std::uint64_t seed = argc > 5 ? std::stoull(argv[5]) : 7;  // sampling seed
   for (const auto& name : shapes)
     for (const auto& lv : levels) {
       const double level = std::stod(lv);
-      const test::SampledShape ss = test::sample(test::builtin_shape(name), N, level, 7);
+      const test::SampledShape ss = test::sample(test::builtin_shape(name), N, level, seed);
       const test::AnalyticShape& S = ss.shape;
       const Planes pl = planes_of(S.mesh);
       // Steps as in consolidate() (the shapes are already in [-0.5,0.5]^3 up to the similarity).
@@ -279,6 +281,25 @@ int main(int argc, char** argv) {
           return bs;
         };
         const double cb[] = {0, 1, 2, 3, 4, 8, 1e9};
+        {  // the misses among the points inserted by fill_edge_gaps, by curve kind and corner distance
+          std::size_t miss[2][6] = {}, all[2][6] = {};
+          for (Eigen::Index t = E.rows() - static_cast<Eigen::Index>(ep.filled); t < E.rows(); ++t) {
+            const Eigen::Vector3d z = E.row(t).transpose();
+            const std::size_t s = nearest_seg(z);
+            double dc = 1e300;
+            for (const auto& q : corners) dc = std::min(dc, (q - z).norm());
+            dc /= delta;
+            int b = 0;
+            while (b < 5 && dc >= cb[b + 1]) ++b;
+            ++all[curved[s]][b];
+            miss[curved[s]][b] += test::distance_to_edges(S, z) / delta > 0.1;
+          }
+          for (int k = 0; k < 2; ++k)
+            for (int b = 0; b < 6; ++b)
+              if (all[k][b])
+                std::printf("  filled, %s curve, true-corner dist [%g,%g) d: %zu pts, misses %zu\n", k ? "curved  " : "straight",
+                            cb[b], cb[b + 1], all[k][b], miss[k][b]);
+        }
         std::size_t cnt[2][6] = {}, good[2][6] = {};
         std::vector<double> cerr[6];
         for (Eigen::Index t = 0; t < E.rows(); ++t) {

@@ -2,6 +2,7 @@
 // Shared figures of merit for the end-to-end consolidation tests.
 #include "pipeline/consolidate.h"
 #include "tests/pipeline/analytic_shapes.h"
+#include "tests/pipeline/orientation_checks.h"
 
 namespace rfeps::test {
 
@@ -9,14 +10,16 @@ struct ConsolidationFigures {
   pipeline::ConsolidationResult result;
   double within_01_delta = 0;  // fraction of generated edge points within 0.1 delta of a GT edge
   double covered = 0;          // fraction of GT edge length without a gap > 3 delta
+  double largest_gap = 0;      // longest stretch of a GT edge without an edge point, units of delta
   double msd_in = 0, msd_out = 0;
   double orientation = 0;      // sign agreement of the step-1 normals, points farther than r from edges
   double precision = 0, recall = 0;  // edge zone vs "within r of a GT edge"
 };
 
-inline ConsolidationFigures run_consolidation(const std::string& shape, std::size_t n, double noise,
+// `shape` sampled with n points, noise level `noise`, seed 7 (that of consolidation_figures).
+inline ConsolidationFigures run_consolidation(const AnalyticShape& shape, std::size_t n, double noise,
                                               const pipeline::ConsolidationParams& params = {}) {
-  const SampledShape s = sample(by_name(shape), n, noise, 7);
+  const SampledShape s = sample(shape, n, noise, 7);
   PointCloud in;
   in.P = s.cloud.P;  // no input normals
   ConsolidationFigures f;
@@ -28,6 +31,7 @@ inline ConsolidationFigures run_consolidation(const std::string& shape, std::siz
   for (Eigen::Index i = 0; i < E.rows(); ++i) within += distance_to_edges(s.shape, E.row(i).transpose()) <= 0.1 * r.delta;
   f.within_01_delta = E.rows() ? static_cast<double>(within) / static_cast<double>(E.rows()) : 0.0;
   f.covered = covered_fraction(s.shape, E, 0.5 * r.delta, 3.0 * r.delta);
+  f.largest_gap = largest_edge_gap(s.shape, E, 0.5 * r.delta) / r.delta;
   f.msd_in = mean_squared_distance(s.shape, in.P);
   f.msd_out = mean_squared_distance(s.shape, r.cloud.P, 0, np);
   std::size_t agree = 0, counted = 0, tp = 0, fp = 0, fn = 0;
@@ -46,6 +50,13 @@ inline ConsolidationFigures run_consolidation(const std::string& shape, std::siz
   f.precision = tp + fp ? static_cast<double>(tp) / static_cast<double>(tp + fp) : 0.0;
   f.recall = tp + fn ? static_cast<double>(tp) / static_cast<double>(tp + fn) : 0.0;
   return f;
+}
+
+// The same on the tests' analytic shape `name` (analytic_shapes.h: "cube", "block" = the L-block,
+// "wedgeD").
+inline ConsolidationFigures run_consolidation(const std::string& name, std::size_t n, double noise,
+                                              const pipeline::ConsolidationParams& params = {}) {
+  return run_consolidation(by_name(name), n, noise, params);
 }
 
 }  // namespace rfeps::test

@@ -137,6 +137,7 @@ TEST(Consolidate, SpatialOrderChangesOnlyTheLayout) {
   EXPECT_EQ(a.cloud.labels, b.cloud.labels);
   EXPECT_EQ(a.edge_zone_points, b.edge_zone_points);
   const double tol = 1e-6 * a.delta;
+  EXPECT_EQ(a.edge_points_filled, b.edge_points_filled);
   EXPECT_LT((a.cloud.P - b.cloud.P).cwiseAbs().maxCoeff(), tol);
   EXPECT_LT((a.cloud.N - b.cloud.N).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_LT((a.step1_normals - b.step1_normals).cwiseAbs().maxCoeff(), 1e-6);

@@ -8,49 +8,61 @@
 namespace rfeps::pipeline {
 namespace {
 
-// The figures (clean cube and block, 50K, default config): >= 99% of the generated edge
-// points within 0.1 delta of a GT edge, and no gap > 3 delta. Neither is met; measured (seed 7):
-// within 0.1 delta cube 0.938, block 0.941; edge length covered without a gap > 3 delta cube
-// 0.883, block 0.863. Before step 1's feature filter (denoise.filter_angle_deg = 0, the paper's
-// eq:denoise_init) they were 0.617 / 0.667 and 0.866 / 0.858: the minimizer bends the faces of a
-// clean edge towards each other. What is left is mostly near corners (three faces) and gaps where
-// step 2 finds no zone. Floors: measured minus sampling margin.
+// The figures on the built-in cube and block (gt::make_shape, the models of the batch
+// and the benchmarks: the block has a round hole, pocket and slot), clean, 50K samples, default
+// config, seed 7: >= 99% of the generated edge points within 0.1 delta of a GT feature curve, and
+// no gap > 3 delta along any curve. Measured under rfeps-consolidation-8: cube 0.997, largest gap
+// 2.72 delta; block 0.991, 2.80 delta (other seeds: see EdgePointsParams::fill_gap_length, the
+// block's figures are not met on every sampling). Under 7 (no corner targets, curved targets or
+// gap filling) they were 0.991 / 6.55 and 0.962 / 5.14.
 void print(const char* what, const test::ConsolidationFigures& f) {
-  std::printf("%s: within 0.1 delta %.3f, covered %.3f, precision %.3f, recall %.3f\n", what, f.within_01_delta,
-              f.covered, f.precision, f.recall);
+  std::printf("%s: within 0.1 delta %.4f, largest gap %.2f delta, covered %.3f, precision %.3f, recall %.3f\n",
+              what, f.within_01_delta, f.largest_gap, f.covered, f.precision, f.recall);
 }
 
 TEST(ConsolidateLong, CleanCube50K) {
-  const test::ConsolidationFigures f = test::run_consolidation("cube", 50000, 0.0);
+  const test::ConsolidationFigures f = test::run_consolidation(test::builtin_shape("cube"), 50000, 0.0);
   print("cube", f);
-  EXPECT_GE(f.within_01_delta, 0.9);
-  EXPECT_GE(f.covered, 0.85);  // measured 0.883
+  EXPECT_GE(f.within_01_delta, 0.99);
+  EXPECT_LE(f.largest_gap, 3.0);
   EXPECT_GE(f.precision, 0.99);
   EXPECT_GE(f.recall, 0.5);
 }
 
 TEST(ConsolidateLong, CleanBlock50K) {
-  const test::ConsolidationFigures f = test::run_consolidation("block", 50000, 0.0);
+  const test::ConsolidationFigures f = test::run_consolidation(test::builtin_shape("block"), 50000, 0.0);
   print("block", f);
-  EXPECT_GE(f.within_01_delta, 0.9);
-  EXPECT_GE(f.covered, 0.83);  // measured 0.863
+  EXPECT_GE(f.within_01_delta, 0.99);
+  EXPECT_LE(f.largest_gap, 3.0);
+  EXPECT_GE(f.precision, 0.99);
+}
+
+// The tests' analytic L-block (convex and concave 90-degree edges, no curved ones), as a second
+// sampling of the same kind of features: measured 0.9985, largest gap 2.76 delta.
+TEST(ConsolidateLong, CleanAnalyticLBlock50K) {
+  const test::ConsolidationFigures f = test::run_consolidation("block", 50000, 0.0);
+  print("analytic L-block", f);
+  EXPECT_GE(f.within_01_delta, 0.99);
+  EXPECT_LE(f.largest_gap, 3.0);
   EXPECT_GE(f.precision, 0.99);
 }
 
 // The truncated solve of equa:6 (EdgePointSolve::Truncated) stops the edge points sliding along
 // the lines (EdgePoints.TruncatedSolveDoesNotSlideAlongTheLine), so it covers at least as much of
-// the edge length as the exact solve. The margin shrank as the normals improved: covered 0.915 vs
-// 0.883 (rfeps-consolidation-4), 0.938 vs 0.924 (6), 0.942 vs 0.939 (7).
+// the edge length as the exact solve; both without the gap filling, which covers everything. The
+// margin shrank as the normals improved: covered 0.915 vs 0.883 (rfeps-consolidation-4), 0.938 vs
+// 0.924 (6), 0.942 vs 0.939 (7), 0.943 vs 0.943 (8).
 TEST(ConsolidateLong, TruncatedEdgeSolveCoversAtLeastAsMuch50K) {
   ConsolidationParams p;
+  p.edge_points.fill_gap_length = 0;
+  const test::ConsolidationFigures e = test::run_consolidation("cube", 50000, 0.0, p);
   p.edge_points.solve = EdgePointSolve::Truncated;
-  const test::ConsolidationFigures e = test::run_consolidation("cube", 50000, 0.0);
   const test::ConsolidationFigures t = test::run_consolidation("cube", 50000, 0.0, p);
-  print("cube exact", e);
-  print("cube truncated", t);
+  print("cube exact, no filling", e);
+  print("cube truncated, no filling", t);
   EXPECT_GE(t.covered, e.covered);
-  EXPECT_GE(e.within_01_delta, 0.98);  // measured 0.991
-  EXPECT_GE(t.within_01_delta, 0.98);  // measured 0.990
+  EXPECT_GE(e.within_01_delta, 0.98);
+  EXPECT_GE(t.within_01_delta, 0.98);
 }
 
 // At 0.5% noise and 50K samples sigma is ~0.65 delta. The orientation target: >= 99.5% of

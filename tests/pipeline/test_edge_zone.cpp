@@ -186,6 +186,65 @@ TEST(EdgeZone, ThreeSituations) {
   EXPECT_GT(sum.cost[2 * k], r.cost[2 * k]);
 }
 
+// corner_targets (our deviation): three orthogonal normal groups in equal parts, a cube corner's
+// ball. Two targets leave a third unexplained (Cost > 0.25): the paper's situation 3 calls it
+// off-edge; the corner rule admits it (3-target Cost 0, targets 90 degrees apart). It rejects a
+// thin sheet's nearly opposite sides with an edge (+z, -z, +x: two targets 180 degrees apart) and
+// a thin tube (normals round a circle: 3-target Cost ~0.3).
+TEST(EdgeZone, CornerTargetsAdmitCornersButNotSheetsOrTubes) {
+  const int k = 24;
+  Points P(3 * k, 3), N(3 * k, 3);
+  Neighbourhoods nb;
+  nb.offset = {0};
+  const Eigen::RowVector3d axes[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  const Eigen::RowVector3d sheet[3] = {{0, 0, 1}, {0, 0, -1}, {1, 0, 0}};
+  for (int c = 0; c < 3; ++c)
+    for (int j = 0; j < k; ++j) {
+      const Eigen::Index i = c * k + j;
+      P.row(i) << c * 10.0 + 0.001 * j, 0, 0;
+      const double phi = 2 * M_PI * j / k;
+      if (c == 0) N.row(i) = axes[j % 3];
+      if (c == 1) N.row(i) = sheet[j % 3];
+      if (c == 2) N.row(i) << std::cos(phi), std::sin(phi), 0;
+    }
+  for (int c = 0; c < 3; ++c)
+    for (int j = 0; j < k; ++j) {
+      for (int t = 0; t < k; ++t) {
+        nb.index.push_back(c * k + (j + t) % k);
+        nb.dist2.push_back(0);
+      }
+      nb.offset.push_back(nb.index.size());
+    }
+  EdgeZoneParams paper;
+  paper.corner_targets = false;
+  const EdgeZoneResult a = edge_zone(P, N, nb, paper);
+  EXPECT_GT(a.angle_deg[0], 30);
+  EXPECT_GT(a.cost[0], 0.25);  // situation 3
+  EXPECT_EQ(a.in_zone[0], 0);
+  EXPECT_EQ(a.thin, static_cast<std::size_t>(3 * k));
+  EXPECT_EQ(a.corner, 0u);
+  const EdgeZoneParams ours;
+  EXPECT_TRUE(ours.corner_targets);  // the default
+  const EdgeZoneResult b = edge_zone(P, N, nb, ours);
+  for (int j = 0; j < k; ++j) {
+    EXPECT_EQ(b.in_zone[static_cast<std::size_t>(j)], 1) << j;
+    EXPECT_EQ(b.in_zone[static_cast<std::size_t>(k + j)], 0) << j;
+    EXPECT_EQ(b.in_zone[static_cast<std::size_t>(2 * k + j)], 0) << j;
+  }
+  EXPECT_EQ(b.corner, static_cast<std::size_t>(k));
+  EXPECT_EQ(b.count, static_cast<std::size_t>(k));
+  EXPECT_EQ(b.thin, static_cast<std::size_t>(2 * k));
+  EXPECT_EQ(b.cost[0], a.cost[0]);  // Cost and Angle stay the two-target ones
+  // A corner whose targets must lie at most 60 degrees apart is none.
+  EdgeZoneParams narrow;
+  narrow.corner_max_angle_deg = 60;
+  EXPECT_EQ(edge_zone(P, N, nb, narrow).corner, 0u);
+  for (double bad : {30.0, 20.0, 181.0, std::nan("")}) {
+    narrow.corner_max_angle_deg = bad;
+    EXPECT_THROW(narrow.validate(), InvalidInputError) << bad;
+  }
+}
+
 TEST(EdgeZone, InvalidParametersThrow) {
   EdgeZoneParams p;
   p.epsilon = 0;

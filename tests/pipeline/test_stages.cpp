@@ -223,6 +223,96 @@ TEST(NormalRegularization, PlanePickTakesTheFaceThePointLiesOn) {
   }
 }
 
+// Median and largest angle (degrees) between the rows `idx` of A and B.
+std::pair<double, double> median_max_angle(const Points& A, const Points& B, const std::vector<int>& idx) {
+  std::vector<double> a;
+  for (const int i : idx) a.push_back(std::acos(std::clamp(A.row(i).dot(B.row(i)), -1.0, 1.0)) * 180 / M_PI);
+  std::sort(a.begin(), a.end());
+  return {a[a.size() / 2], a.back()};
+}
+
+// curvature_f (our deviation): the zone points along the rim of a capped cylinder (radius 12 h,
+// h the sample spacing), blended normals, off-zone points with exact ones. A target is a mean of
+// normals taken up to 1.5 r away round the wall, so it misses the wall normal at p_i; the
+// quadric of the wall's off-zone points does not. Cap points (a plane) get the exact cap normal
+// either way, and on a cube (planes only) the outputs are identical with and without.
+TEST(NormalRegularization, CurvedTargetsFollowACylinderWall) {
+  const double h = 1.0, R = 12 * h, H = 6 * h;
+  const double cap_area = M_PI * R * R, wall_area = 2 * M_PI * R * H;
+  const auto n = static_cast<Eigen::Index>(cap_area + wall_area);
+  SplitMix64 rng(5);
+  Points P(n, 3), G(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (rng.uniform() * (cap_area + wall_area) < cap_area) {
+      const double rho = R * std::sqrt(rng.uniform()), t = 2 * M_PI * rng.uniform();
+      P.row(i) << rho * std::cos(t), rho * std::sin(t), 0;
+      G.row(i) << 0, 0, 1;
+    } else {
+      const double t = 2 * M_PI * rng.uniform();
+      P.row(i) << R * std::cos(t), R * std::sin(t), -H * rng.uniform();
+      G.row(i) << std::cos(t), std::sin(t), 0;
+    }
+  }
+  const NeighbourhoodResult nbr = build_neighbourhoods(P, NeighbourhoodParams());
+  std::vector<std::uint8_t> zone(static_cast<std::size_t>(n), 0);
+  std::vector<int> wall, cap;
+  Points N = G;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double rim = std::hypot(std::hypot(P(i, 0), P(i, 1)) - R, P(i, 2));
+    if (rim > 0.75 * nbr.r) continue;
+    zone[static_cast<std::size_t>(i)] = 1;
+    N.row(i) = (G.row(i).normalized() + Eigen::RowVector3d(0, 0, 1) +
+                Eigen::RowVector3d(P(i, 0), P(i, 1), 0).normalized()).normalized();
+    (P(i, 2) < 0 ? wall : cap).push_back(static_cast<int>(i));
+  }
+  ASSERT_GT(wall.size(), 60u);
+  ASSERT_GT(cap.size(), 60u);
+  NormalRegularizationParams off;
+  off.curvature_f = 0;
+  const NormalRegularizationParams on;
+  EXPECT_EQ(on.curvature_f, 100.0);  // the defaults
+  EXPECT_EQ(on.curvature_radius, 2.5);
+  const Points Noff = regularize_normals(P, N, nbr.nb, zone, off, nbr.r).N;
+  const Points Non = regularize_normals(P, N, nbr.nb, zone, on, nbr.r).N;
+  const auto wall_off = median_max_angle(Noff, G, wall), wall_on = median_max_angle(Non, G, wall);
+  const auto cap_off = median_max_angle(Noff, G, cap), cap_on = median_max_angle(Non, G, cap);
+  std::printf("rim zone, wall normals: median / max error off %.3f / %.3f, on %.3f / %.3f deg; cap max %.2e / %.2e\n",
+              wall_off.first, wall_off.second, wall_on.first, wall_on.second, cap_off.second, cap_on.second);
+  // Measured 3.03 / 7.10 off, 0.25 / 0.82 on: the quadric is a parabola, the wall a circle of
+  // radius R, which part over the 2.5 r support by ~0.1 h.
+  EXPECT_GT(wall_off.first, 1.5);
+  EXPECT_LT(wall_on.first, 0.5);
+  EXPECT_LT(wall_on.second, wall_off.second);
+  EXPECT_LT(cap_off.second, 1e-6);
+  EXPECT_LT(cap_on.second, 1e-6);
+  // Planes only: bit-identical.
+  const test::SampledShape cube = test::sample(test::cube(), 6000, 0.0, 2);
+  const NeighbourhoodResult cn = build_neighbourhoods(cube.cloud.P, NeighbourhoodParams());
+  std::vector<std::uint8_t> cz(static_cast<std::size_t>(cube.cloud.P.rows()), 0);
+  Points CN = cube.cloud.N;
+  std::size_t zone_count = 0;
+  for (Eigen::Index i = 0; i < cube.cloud.P.rows(); ++i)
+    if (test::distance_to_edges(cube.shape, cube.cloud.P.row(i).transpose()) < 0.75 * cn.r) {
+      cz[static_cast<std::size_t>(i)] = 1;
+      CN.row(i) = (CN.row(i) + Eigen::RowVector3d(0.3, 0.2, 0.1)).normalized();
+      ++zone_count;
+    }
+  ASSERT_GT(zone_count, 100u);
+  EXPECT_EQ(regularize_normals(cube.cloud.P, CN, cn.nb, cz, off, cn.r).N,
+            regularize_normals(cube.cloud.P, CN, cn.nb, cz, on, cn.r).N);
+  for (double bad : {-1.0, std::nan("")}) {
+    NormalRegularizationParams p;
+    p.curvature_f = bad;
+    EXPECT_THROW(regularize_normals(P, N, nbr.nb, zone, p, nbr.r), InvalidInputError) << bad;
+    p = NormalRegularizationParams();
+    p.curvature_radius = bad;
+    EXPECT_THROW(regularize_normals(P, N, nbr.nb, zone, p, nbr.r), InvalidInputError) << bad;
+  }
+  NormalRegularizationParams p;
+  p.curvature_angle_deg = 90;
+  EXPECT_THROW(regularize_normals(P, N, nbr.nb, zone, p, nbr.r), InvalidInputError);
+}
+
 TEST(RefinePoints, GradientMatchesFiniteDifferences) {
   const test::SampledShape s = test::sample(test::cube(), 800, 0.01, 9);
   const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
@@ -500,6 +590,7 @@ struct GapFixture {
 TEST(EdgePoints, GapFillingInsertsPointsOnTheLineOnlyWhereTheSurfaceIs) {
   EdgePointsParams p;
   p.fill_gap_length = 12;  // units of delta = h
+  p.fill_spacing = 1;
   const GapFixture full(1, 0);  // the whole surface
   const double h = full.h;
   // A 6h gap between x = 10h and 16h: ceil(6 / 1) - 1 = 5 points, h apart, on the axis.
@@ -517,9 +608,21 @@ TEST(EdgePoints, GapFillingInsertsPointsOnTheLineOnlyWhereTheSurfaceIs) {
   }
   std::sort(xs.begin(), xs.end());
   for (std::size_t k = 0; k < xs.size(); ++k) EXPECT_NEAR(xs[k], (11.0 + static_cast<double>(k)) * h, 1e-12);
+  // The defaults (10 delta, 1.4 delta apart): ceil(6 / 1.4) - 1 = 4 points.
+  EXPECT_EQ(EdgePointsParams().fill_gap_length, 10.0);
+  EXPECT_EQ(EdgePointsParams().fill_spacing, 1.4);
+  EdgePointsResult def = full.edge_points(10 * h, 16 * h);
+  fill_edge_gaps(def, full.P, full.N, full.nb, h, 2 * h, EdgePointsParams());
+  EXPECT_EQ(def.filled, 4u);
+  // A gap of at most 2 fill_spacing (2.5 h < 2.8 h) is left as it is.
+  EdgePointsResult short_gap = full.edge_points(10 * h, 12.5 * h);
+  fill_edge_gaps(short_gap, full.P, full.N, full.nb, h, 2 * h, EdgePointsParams());
+  EXPECT_EQ(short_gap.filled, 0u);
   // Off (the paper): nothing inserted.
+  EdgePointsParams paper;
+  paper.fill_gap_length = 0;
   EdgePointsResult off = full.edge_points(10 * h, 16 * h);
-  fill_edge_gaps(off, full.P, full.N, full.nb, h, 2 * h, EdgePointsParams());
+  fill_edge_gaps(off, full.P, full.N, full.nb, h, 2 * h, paper);
   EXPECT_EQ(off.filled, 0u);
   EXPECT_EQ(off.P.rows(), before);
   // A gap longer than fill_gap_length stays.
