@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <memory>
@@ -187,9 +188,8 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
   {
     std::vector<Eigen::Vector3d> normals;
     std::vector<double> weights;
-    std::vector<int> ids;
-    std::vector<double> qd2;
-    std::vector<int> members;
+    std::vector<int> ids, all_ids, members;
+    std::vector<double> all_d2;
     ThreeMeans tm;
 #pragma omp for schedule(dynamic, 64)
     for (Eigen::Index i = 0; i < n; ++i) {
@@ -197,8 +197,13 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
       if (!in_zone[s]) continue;
       normals.clear();
       weights.clear();
+      // One query serves both balls (nearest first): the candidates are its points within
+      // `support`, the curved-target fit takes its off-edge points within `reach`.
+      const double reach = curved_targets ? std::max(support, params.curvature_radius * r) : support;
+      if (reach > 0) tree->radius(P.row(i).transpose(), reach, all_ids, all_d2);
       if (support > 0) {
-        tree->radius(P.row(i).transpose(), support, ids, qd2);
+        const auto end = std::upper_bound(all_d2.begin(), all_d2.end(), support * support * (1.0 + 1e-12));
+        ids.assign(all_ids.begin(), all_ids.begin() + (end - all_d2.begin()));
       } else {
         ids.assign(nb.begin(s), nb.end(s));
       }
@@ -247,9 +252,10 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
         // curvature_f (our deviation): the chosen target's off-edge points fitted by a quadric
         // height field over the target's frame, its normal at p_i where it is significantly curved.
         members.clear();
-        tree->radius(P.row(i).transpose(), params.curvature_radius * r, ids, qd2);
-        for (const int j : ids)
-          if (!in_zone[static_cast<std::size_t>(j)] && Nin.row(j).dot(target.transpose()) > cos_member)
+        const double rc = params.curvature_radius * r;  // (the tolerance of KdTree::radius)
+        const auto end = std::upper_bound(all_d2.begin(), all_d2.end(), rc * rc * (1.0 + 1e-12));
+        for (auto it = all_ids.begin(); it != all_ids.begin() + (end - all_d2.begin()); ++it)
+          if (const int j = *it; !in_zone[static_cast<std::size_t>(j)] && Nin.row(j).dot(target.transpose()) > cos_member)
             members.push_back(j);
         const HeightQuadric q =
             fit_height_quadric(P, members.data(), members.data() + members.size(), target, params.curvature_f);

@@ -162,10 +162,16 @@ void T4_refine_points(benchmark::State& st) {
 
 void T5_edge_points(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
-  const EdgePointsParams p;
-  for (auto _ : st)
-    benchmark::DoNotOptimize(generate_edge_points(s.rp.P, s.N4, s.nbr.nb, s.ez.in_zone, s.nbr.delta, p));
+  const EdgePointsParams& p = consolidation_params().edge_points;
+  std::size_t filled = 0;
+  for (auto _ : st) {  // equa:6 and the gap filling, as consolidate() times them
+    EdgePointsResult ep = generate_edge_points(s.rp.P, s.N4, s.nbr.nb, s.ez.in_zone, s.nbr.delta, p);
+    fill_edge_gaps(ep, s.rp.P, s.N4, s.nbr.nb, s.nbr.delta, s.nbr.r, p);
+    filled = ep.filled;
+    benchmark::DoNotOptimize(ep.P.data());
+  }
   st.counters["edge_zone"] = static_cast<double>(s.ez.count);
+  st.counters["filled"] = static_cast<double>(filled);
 }
 
 void SPR_base_surface(benchmark::State& st) {
