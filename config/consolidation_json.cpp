@@ -139,6 +139,8 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
     s.number("fill_gap_length", p.edge_points.fill_gap_length);
     s.number("fill_spacing", p.edge_points.fill_spacing);
     s.number("fill_angle_deg", p.edge_points.fill_angle_deg);
+    s.number("fill_residual_factor", p.edge_points.fill_residual_factor);
+    s.number("fill_residual_floor", p.edge_points.fill_residual_floor);
   });
   section(r, "perturbation", [&](IO& s) {
     s.enumeration("stage", p.perturbation.stage, kStage);

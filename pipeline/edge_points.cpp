@@ -25,6 +25,10 @@ void EdgePointsParams::validate() const {
     throw InvalidInputError("edge_points.fill_spacing must be finite and > 0");
   if (!(fill_angle_deg > 0 && fill_angle_deg < 90))
     throw InvalidInputError("edge_points.fill_angle_deg must be in (0,90)");
+  if (!(fill_residual_factor >= 0) || !std::isfinite(fill_residual_factor))
+    throw InvalidInputError("edge_points.fill_residual_factor must be finite and >= 0 (0 = trust every edge point)");
+  if (!(fill_residual_floor >= 0) || !std::isfinite(fill_residual_floor))
+    throw InvalidInputError("edge_points.fill_residual_floor must be finite and >= 0 (units of delta)");
 }
 
 namespace {
@@ -165,6 +169,7 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
   // 1. Line directions.
   std::vector<Eigen::Vector3d> dir(static_cast<std::size_t>(m), Eigen::Vector3d::Zero());
   std::vector<char> line(static_cast<std::size_t>(m), 0);
+  std::vector<double> resid(static_cast<std::size_t>(m), 0.0);
 #pragma omp parallel for schedule(static)
   for (Eigen::Index t = 0; t < m; ++t) {
     const auto i = static_cast<std::size_t>(ep.source[static_cast<std::size_t>(t)]);
@@ -177,6 +182,27 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
     if (es.eigenvalues()(0) <= 0.1 * es.eigenvalues()(1) && es.eigenvalues()(1) > 0) {
       line[static_cast<std::size_t>(t)] = 1;
       dir[static_cast<std::size_t>(t)] = es.eigenvectors().col(0);
+    }
+    // The RMS distance of z_t from its source's neighbour planes (equa:6's residual per plane).
+    double rr = 0;
+    const Eigen::Vector3d z = ep.P.row(t).transpose();
+    for (const int* j = nb.begin(i); j != nb.end(i); ++j) {
+      const double e = (z - P.row(*j).transpose()).dot(N.row(*j).transpose());
+      rr += e * e;
+    }
+    resid[static_cast<std::size_t>(t)] = std::sqrt(rr / static_cast<double>(std::max<std::size_t>(1, nb.count(i))));
+  }
+  // Untrusted edge points (fill_residual_factor) start no link; they may end one, like points
+  // without a line direction, with the chord's direction at that end.
+  std::vector<char> trusted(static_cast<std::size_t>(m), 1);
+  if (params.fill_residual_factor > 0) {
+    std::vector<double> v;
+    for (Eigen::Index t = 0; t < m; ++t)
+      if (line[static_cast<std::size_t>(t)]) v.push_back(resid[static_cast<std::size_t>(t)]);
+    if (!v.empty()) {
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+      const double limit = std::max(params.fill_residual_factor * v[v.size() / 2], params.fill_residual_floor * delta);
+      for (std::size_t t = 0; t < trusted.size(); ++t) trusted[t] = resid[t] <= limit;
     }
   }
   // 2. Nearest linked edge point ahead and behind each line point.
@@ -191,7 +217,7 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
 #pragma omp for schedule(static)
     for (Eigen::Index t = 0; t < m; ++t) {
       const auto ut = static_cast<std::size_t>(t);
-      if (!line[ut]) continue;
+      if (!line[ut] || !trusted[ut]) continue;
       const Eigen::Vector3d zt = ep.P.row(t).transpose();
       const Eigen::Vector3d& dt = dir[ut];
       etree.radius(zt, L, idx, d2);
@@ -206,8 +232,9 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
         if (!(D > 0)) continue;
         const double along = s.dot(dt);
         if (std::abs(along) < cos_a * D) continue;
-        // A point without a line direction (a corner, where three faces pull it) is a possible end.
-        if (line[uf] && (std::abs(s.dot(dir[uf])) < cos_a * D || std::abs(dt.dot(dir[uf])) < cos_a)) continue;
+        // A point without a line direction (a corner, where three faces pull it) or an untrusted one
+        // is a possible end.
+        if (line[uf] && trusted[uf] && (std::abs(s.dot(dir[uf])) < cos_a * D || std::abs(dt.dot(dir[uf])) < cos_a)) continue;
         if ((s - along * dt).norm() > lateral) continue;
         const int side = along > 0 ? 0 : 1;
         if (best[side] < 0 || D < best_d[side]) {  // idx is sorted by distance: first wins ties
@@ -239,9 +266,11 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
       const Eigen::Vector3d za = ep.P.row(a).transpose(), zb = ep.P.row(b).transpose();
       const Eigen::Vector3d s = zb - za;
       const double D = s.norm();
-      // (An end without a line direction gets the chord's: the curve is then straight at that end.)
-      Eigen::Vector3d ta = line[static_cast<std::size_t>(a)] ? dir[static_cast<std::size_t>(a)] : s / D;
-      Eigen::Vector3d tb = line[static_cast<std::size_t>(b)] ? dir[static_cast<std::size_t>(b)] : s / D;
+      // (An end without a line direction, or untrusted, gets the chord's: the curve is then
+      // straight at that end.)
+      const auto ua = static_cast<std::size_t>(a), ub = static_cast<std::size_t>(b);
+      Eigen::Vector3d ta = line[ua] && trusted[ua] ? dir[ua] : s / D;
+      Eigen::Vector3d tb = line[ub] && trusted[ub] ? dir[ub] : s / D;
       if (ta.dot(s) < 0) ta = -ta;
       if (tb.dot(s) < 0) tb = -tb;
       // (1e-9: a gap of exactly c spacings gets c - 1 points despite round-off)

@@ -59,12 +59,12 @@ struct EdgePointsParams {
   /// line directions, fill_spacing apart. Step 2 finds no edge zone where the random sampling
   /// leaves a stretch of an edge with only a few points, all of which carry one face's normal.
   /// Default 10 with fill_spacing 1.4 since rfeps-consolidation-8 (so only gaps over 2.8 delta
-  /// are filled). Measured (consolidation_figures, clean 50K, seed 7), off -> 10 / 1.4: largest
-  /// gap along the GT edges cube 6.55 -> 2.72 delta, block 5.14 -> 2.80, L-bracket 4.41 -> 4.04;
-  /// generated points within 0.1 delta of the GT curves cube 0.997 -> 0.997, block 0.993 ->
-  /// 0.991, L-bracket 0.998 -> 0.997. Seeds 1, 2, 3: cube gaps 2.79 / 2.77 / 2.77, block 2.74 /
-  /// 4.85 / 4.58 (the last two at edge ends next to corners, where no pair of edge points brackets
-  /// the gap), within 0.1 delta block 0.990 / 0.984 / 0.995. End to end (14 models of
+  /// are filled). Measured (consolidation_figures, clean 50K, seed 7, with fill_residual_factor),
+  /// off -> 10 / 1.4: largest gap along the GT edges cube 6.55 -> 2.72 delta, block 5.14 -> 2.80,
+  /// L-bracket 4.41 -> 4.04; generated points within 0.1 delta of the GT curves cube 0.997 ->
+  /// 0.997, block 0.993 -> 0.992, L-bracket 0.998 -> 0.997. Seeds 1, 2, 3: cube gaps 2.79 / 2.77 /
+  /// 2.77, block 4.73 / 4.85 / 4.58 (at edge ends next to corners, where no pair of trusted edge
+  /// points brackets the gap), within 0.1 delta block 0.991 / 0.986 / 0.995. End to end (14 models of
   /// builtin_and_cgal4, RFEPS + RPD, defaults8_study with fill_spacing 1), means, off -> on: clean
   /// CD x1e4 0.197 -> 0.156, EF1 0.714 -> 0.714; 0.5% EF1 0.545 -> 0.554; 1% EF1 0.211 -> 0.213.
   /// (Under rfeps-consolidation-4, with less accurate edge points, it raised the clean CD from
@@ -72,9 +72,23 @@ struct EdgePointsParams {
   double fill_gap_length = 10.0;
   double fill_spacing = 1.4;     ///< spacing of the inserted points, units of delta
   double fill_angle_deg = 10.0;  ///< tolerance of the line-direction tests of fill_edge_gaps
+  /// Only trusted edge points start a filled gap (an untrusted one may end one, taking the chord's
+  /// direction there, as a corner point does): those whose RMS distance from the planes
+  /// (p_j, n_j) of their source's neighbourhood is at most fill_residual_factor x the median of
+  /// that residual over the edge points with a line direction, or fill_residual_floor x delta,
+  /// whichever is larger (fill_residual_factor 0: all are trusted). Where step 5's points are off
+  /// the edge (the 30-degree edges of the 120-degree wedge, whose normals step 1 gets wrong), the
+  /// filling copied their offset along the line. Measured (consolidation_figures, clean 50K, seed
+  /// 7), within 0.1 delta, untested -> 3 / 0.05: wedge120 0.739 -> 0.845 (no filling 0.873),
+  /// wedge60 0.924 -> 0.934 (0.950), block 0.991 -> 0.992, cube 0.997 -> 0.997; the cube's and
+  /// block's largest gaps stay 2.72 and 2.80 delta (with a floor of 0.02 delta they are 4.37 and
+  /// 3.68). At 0.25-1% noise the medians fall by up to 0.03 delta.
+  double fill_residual_factor = 3.0;
+  double fill_residual_floor = 0.05;  ///< units of delta
   /// Throws InvalidInputError on mu <= 0, max_shift < 0, min_other_side < 0, an angle outside (0,180),
   /// a truncation outside (0,1), a negative or non-finite fill_gap_length,
-  /// fill_spacing <= 0 or fill_angle_deg outside (0,90).
+  /// fill_spacing <= 0, fill_angle_deg outside (0,90), or a negative or non-finite
+  /// fill_residual_factor or fill_residual_floor.
   void validate() const;
 };
 

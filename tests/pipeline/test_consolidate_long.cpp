@@ -12,7 +12,7 @@ namespace {
 // and the benchmarks: the block has a round hole, pocket and slot), clean, 50K samples, default
 // config, seed 7: >= 99% of the generated edge points within 0.1 delta of a GT feature curve, and
 // no gap > 3 delta along any curve. Measured under rfeps-consolidation-8: cube 0.997, largest gap
-// 2.72 delta; block 0.991, 2.80 delta (other seeds: see EdgePointsParams::fill_gap_length, the
+// 2.72 delta; block 0.992, 2.80 delta (other seeds: see EdgePointsParams::fill_gap_length, the
 // block's figures are not met on every sampling). Under 7 (no corner targets, curved targets or
 // gap filling) they were 0.991 / 6.55 and 0.962 / 5.14.
 void print(const char* what, const test::ConsolidationFigures& f) {

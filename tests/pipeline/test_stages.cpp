@@ -629,6 +629,34 @@ TEST(EdgePoints, GapFillingInsertsPointsOnTheLineOnlyWhereTheSurfaceIs) {
   EdgePointsResult longer = full.edge_points(10 * h, 23 * h);
   fill_edge_gaps(longer, full.P, full.N, full.nb, h, 2 * h, p);
   EXPECT_EQ(longer.filled, 0u);
+  // Two edge points 6 h apart and 0.3 h off the edge, off the planes of their sources' neighbours
+  // (RMS residual ~0.2 h, against a median of 0 over the on-line points at 30-38 h, farther than
+  // fill_gap_length, and a floor of 0.05 h): untrusted, so neither starts a link and the gap
+  // stays; with fill_residual_factor 0 every edge point is trusted and the gap gets 5 points.
+  {
+    EdgePointsResult ep2 = full.edge_points(0, 30 * h);  // on the axis over [30 h, 38 h]
+    const Eigen::Index k0 = ep2.P.rows();
+    ep2.P.conservativeResize(k0 + 2, 3);
+    ep2.N.conservativeResize(k0 + 2, 3);
+    const KdTree tree(full.P);
+    std::vector<int> idx;
+    std::vector<double> d2;
+    for (int e2 = 0; e2 < 2; ++e2) {
+      ep2.P.row(k0 + e2) << (10 + 6 * e2) * h, 0.3 * h, 0;
+      tree.knn(Eigen::Vector3d((10 + 6 * e2) * h, 0, 0), 1, idx, d2);
+      ep2.source.push_back(idx[0]);
+      ep2.N.row(k0 + e2) = full.N.row(idx[0]);
+    }
+    EdgePointsResult trusting = ep2;
+    fill_edge_gaps(ep2, full.P, full.N, full.nb, h, 2 * h, p);
+    EXPECT_EQ(ep2.filled, 0u);
+    EdgePointsParams all = p;
+    all.fill_residual_factor = 0;
+    fill_edge_gaps(trusting, full.P, full.N, full.nb, h, 2 * h, all);
+    EXPECT_EQ(trusting.filled, 5u);
+    EXPECT_EQ(EdgePointsParams().fill_residual_factor, 3.0);  // the defaults
+    EXPECT_EQ(EdgePointsParams().fill_residual_floor, 0.05);
+  }
   // No surface within r of the gap's middle (a groove across the edge): nothing inserted.
   const GapFixture groove(8.5 * h, 17.5 * h);
   EdgePointsResult g = groove.edge_points(8 * h, 18 * h);
@@ -644,6 +672,14 @@ TEST(EdgePoints, GapFillingInsertsPointsOnTheLineOnlyWhereTheSurfaceIs) {
   bad = p;
   bad.fill_angle_deg = 90;
   EXPECT_THROW(bad.validate(), InvalidInputError);
+  for (double v : {-1.0, std::nan("")}) {
+    bad = p;
+    bad.fill_residual_factor = v;
+    EXPECT_THROW(bad.validate(), InvalidInputError) << v;
+    bad = p;
+    bad.fill_residual_floor = v;
+    EXPECT_THROW(bad.validate(), InvalidInputError) << v;
+  }
 }
 
 TEST(PerturbNormals, FlipFractionAndTauBound) {
