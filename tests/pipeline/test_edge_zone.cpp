@@ -138,30 +138,43 @@ TEST(EdgeZone, FlatNeighbourhoodHasZeroAngle) {
   EXPECT_NEAR(fit.objective, 0.0, 1e-12);
 }
 
+// Three separate neighbourhoods of k points each (group c at x = 10 c), every point's ball its
+// whole group; normal(c, j) gives the normal of point j of group c.
+struct ThreeGroups {
+  Points P, N;
+  Neighbourhoods nb;
+  template <class Fn>
+  ThreeGroups(int k, Fn&& normal) : P(3 * k, 3), N(3 * k, 3) {
+    nb.offset = {0};
+    for (int c = 0; c < 3; ++c)
+      for (int j = 0; j < k; ++j) {
+        const Eigen::Index i = c * k + j;
+        P.row(i) << c * 10.0 + 0.001 * j, 0, 0;
+        N.row(i) = normal(c, j);
+      }
+    for (int c = 0; c < 3; ++c)
+      for (int j = 0; j < k; ++j) {
+        for (int t = 0; t < k; ++t) {
+          nb.index.push_back(c * k + (j + t) % k);
+          nb.dist2.push_back(0);
+        }
+        nb.offset.push_back(nb.index.size());
+      }
+  }
+};
+
 TEST(EdgeZone, ThreeSituations) {
   // 4 points: p0 flat, p1 an edge (two tight clusters), p2 a "thin tube" (normals around a circle).
   const int k = 24;
-  Points P(3 * k, 3), N(3 * k, 3);
-  Neighbourhoods nb;
-  nb.offset = {0};
-  for (int c = 0; c < 3; ++c) {
-    for (int j = 0; j < k; ++j) {
-      const Eigen::Index i = c * k + j;
-      P.row(i) << c * 10.0 + 0.001 * j, 0, 0;
-      const double phi = 2 * M_PI * j / k;
-      if (c == 0) N.row(i) << 0, 0, 1;
-      if (c == 1) N.row(i) = (j % 2 ? Eigen::RowVector3d(0, 0, 1) : Eigen::RowVector3d(0, 1, 0));
-      if (c == 2) N.row(i) << std::cos(phi), std::sin(phi), 0;
-    }
-  }
-  for (int c = 0; c < 3; ++c)
-    for (int j = 0; j < k; ++j) {
-      for (int t = 0; t < k; ++t) {
-        nb.index.push_back(c * k + (j + t) % k);
-        nb.dist2.push_back(0);
-      }
-      nb.offset.push_back(nb.index.size());
-    }
+  const ThreeGroups g(k, [&](int c, int j) -> Eigen::RowVector3d {
+    const double phi = 2 * M_PI * j / k;
+    if (c == 0) return {0, 0, 1};
+    if (c == 1) return j % 2 ? Eigen::RowVector3d(0, 0, 1) : Eigen::RowVector3d(0, 1, 0);
+    return {std::cos(phi), std::sin(phi), 0};
+  });
+  const Points& P = g.P;
+  const Points& N = g.N;
+  const Neighbourhoods& nb = g.nb;
   EdgeZoneParams p;
   const EdgeZoneResult r = edge_zone(P, N, nb, p);
   EXPECT_EQ(r.in_zone[0], 0);
@@ -193,28 +206,17 @@ TEST(EdgeZone, ThreeSituations) {
 // a thin tube (normals round a circle: 3-target Cost ~0.3).
 TEST(EdgeZone, CornerTargetsAdmitCornersButNotSheetsOrTubes) {
   const int k = 24;
-  Points P(3 * k, 3), N(3 * k, 3);
-  Neighbourhoods nb;
-  nb.offset = {0};
   const Eigen::RowVector3d axes[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   const Eigen::RowVector3d sheet[3] = {{0, 0, 1}, {0, 0, -1}, {1, 0, 0}};
-  for (int c = 0; c < 3; ++c)
-    for (int j = 0; j < k; ++j) {
-      const Eigen::Index i = c * k + j;
-      P.row(i) << c * 10.0 + 0.001 * j, 0, 0;
-      const double phi = 2 * M_PI * j / k;
-      if (c == 0) N.row(i) = axes[j % 3];
-      if (c == 1) N.row(i) = sheet[j % 3];
-      if (c == 2) N.row(i) << std::cos(phi), std::sin(phi), 0;
-    }
-  for (int c = 0; c < 3; ++c)
-    for (int j = 0; j < k; ++j) {
-      for (int t = 0; t < k; ++t) {
-        nb.index.push_back(c * k + (j + t) % k);
-        nb.dist2.push_back(0);
-      }
-      nb.offset.push_back(nb.index.size());
-    }
+  const ThreeGroups g(k, [&](int c, int j) -> Eigen::RowVector3d {
+    const double phi = 2 * M_PI * j / k;
+    if (c == 0) return axes[j % 3];
+    if (c == 1) return sheet[j % 3];
+    return {std::cos(phi), std::sin(phi), 0};
+  });
+  const Points& P = g.P;
+  const Points& N = g.N;
+  const Neighbourhoods& nb = g.nb;
   EdgeZoneParams paper;
   paper.corner_targets = false;
   const EdgeZoneResult a = edge_zone(P, N, nb, paper);
