@@ -60,6 +60,16 @@ int KdTree::knn(const Eigen::Vector3d& q, int k, std::vector<int>& index,
   return static_cast<int>(found);
 }
 
+namespace {
+// nanoflann's L2 adaptor compares squared distances and its result set keeps d < r^2; nudged by
+// one ulp-scale so that points exactly at distance r are kept (|p - q| <= r).
+double search_radius2(double r) { return r * r * (1.0 + 1e-12); }
+}  // namespace
+
+std::size_t KdTree::count_within(const std::vector<double>& dist2, double r) {
+  return static_cast<std::size_t>(std::lower_bound(dist2.begin(), dist2.end(), search_radius2(r)) - dist2.begin());
+}
+
 int KdTree::radius(const Eigen::Vector3d& q, double r, std::vector<int>& index,
                    std::vector<double>& dist2) const {
   index.clear();
@@ -68,9 +78,7 @@ int KdTree::radius(const Eigen::Vector3d& q, double r, std::vector<int>& index,
   thread_local std::vector<std::pair<int, double>> hits;
   hits.clear();
   const double qq[3] = {q.x(), q.y(), q.z()};
-  // nanoflann's L2 adaptor compares squared distances: pass r^2. Its result set keeps
-  // d < r^2; nudge by one ulp-scale so that points exactly at distance r are kept (|p-q| <= r).
-  const double r2 = r * r * (1.0 + 1e-12);
+  const double r2 = search_radius2(r);
   impl_->tree->radiusSearch(qq, r2, hits, nanoflann::SearchParams(32, 0.f, true));
   index.reserve(hits.size());
   dist2.reserve(hits.size());

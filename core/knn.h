@@ -46,6 +46,11 @@ class KdTree {
   int radius(const Eigen::Vector3d& q, double r, std::vector<int>& index,
              std::vector<double>& dist2) const;
 
+  /// The number of leading entries of a radius() result `dist2` (nearest first) that a query of
+  /// radius r (not larger than that result's) would have returned: one wide query serves
+  /// several nested balls.
+  static std::size_t count_within(const std::vector<double>& dist2, double r);
+
   /// r-ball neighbourhoods of every indexed point (OpenMP over points).
   /// `include_self`: keep the point itself (distance 0) as its first neighbour.
   Neighbourhoods radius_all(double r, bool include_self) const;

@@ -202,8 +202,8 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
       const double reach = curved_targets ? std::max(support, params.curvature_radius * r) : support;
       if (reach > 0) tree->radius(P.row(i).transpose(), reach, all_ids, all_d2);
       if (support > 0) {
-        const auto end = std::upper_bound(all_d2.begin(), all_d2.end(), support * support * (1.0 + 1e-12));
-        ids.assign(all_ids.begin(), all_ids.begin() + (end - all_d2.begin()));
+        const auto within = static_cast<std::ptrdiff_t>(KdTree::count_within(all_d2, support));
+        ids.assign(all_ids.begin(), all_ids.begin() + within);
       } else {
         ids.assign(nb.begin(s), nb.end(s));
       }
@@ -252,10 +252,9 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
         // curvature_f (our deviation): the chosen target's off-edge points fitted by a quadric
         // height field over the target's frame, its normal at p_i where it is significantly curved.
         members.clear();
-        const double rc = params.curvature_radius * r;  // (the tolerance of KdTree::radius)
-        const auto end = std::upper_bound(all_d2.begin(), all_d2.end(), rc * rc * (1.0 + 1e-12));
-        for (auto it = all_ids.begin(); it != all_ids.begin() + (end - all_d2.begin()); ++it)
-          if (const int j = *it; !in_zone[static_cast<std::size_t>(j)] && Nin.row(j).dot(target.transpose()) > cos_member)
+        const std::size_t within = KdTree::count_within(all_d2, params.curvature_radius * r);
+        for (std::size_t e = 0; e < within; ++e)
+          if (const int j = all_ids[e]; !in_zone[static_cast<std::size_t>(j)] && Nin.row(j).dot(target.transpose()) > cos_member)
             members.push_back(j);
         const HeightQuadric q =
             fit_height_quadric(P, members.data(), members.data() + members.size(), target, params.curvature_f);

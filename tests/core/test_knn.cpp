@@ -69,6 +69,32 @@ TEST(KdTree, RadiusIncludesPointsExactlyOnTheSphere) {
   EXPECT_EQ(idx, (std::vector<int>{0, 1}));
 }
 
+// count_within: the prefix of one wide query that a narrower query returns, on random points and
+// on points exactly at the narrower radius.
+TEST(KdTree, CountWithinMatchesANarrowerQuery) {
+  const Points P = random_points(3000, 5);
+  const KdTree tree(P);
+  const Points Q = random_points(50, 6);
+  std::vector<int> wide, narrow;
+  std::vector<double> wd2, nd2;
+  for (int q = 0; q < Q.rows(); ++q) {
+    const Eigen::Vector3d x = Q.row(q).transpose();
+    tree.radius(x, 0.3, wide, wd2);
+    for (const double r : {0.0, 0.05, 0.1, 0.2, 0.3}) {
+      tree.radius(x, r, narrow, nd2);
+      const std::size_t k = KdTree::count_within(wd2, r);
+      ASSERT_EQ(k, narrow.size()) << "query " << q << " r " << r;
+      EXPECT_TRUE(std::equal(narrow.begin(), narrow.end(), wide.begin())) << "query " << q << " r " << r;
+    }
+  }
+  Points S(3, 3);
+  S << 0, 0, 0, 0.5, 0, 0, 1, 0, 0;
+  const KdTree small(S);
+  small.radius(Eigen::Vector3d::Zero(), 1.0, wide, wd2);
+  EXPECT_EQ(KdTree::count_within(wd2, 0.5), 2u);  // the point at 0.5 included, as radius() does
+  EXPECT_EQ(KdTree::count_within(wd2, 0.49), 1u);
+}
+
 TEST(KdTree, AllNeighbourhoodsExcludeOrPlaceSelfFirst) {
   const Points P = random_points(500, 5);
   const KdTree tree(P);
