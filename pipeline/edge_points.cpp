@@ -173,23 +173,21 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
 #pragma omp parallel for schedule(static)
   for (Eigen::Index t = 0; t < m; ++t) {
     const auto i = static_cast<std::size_t>(ep.source[static_cast<std::size_t>(t)]);
+    const Eigen::Vector3d z = ep.P.row(t).transpose();
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    double rr = 0;  // squared distances of z_t from its source's neighbour planes
     for (const int* j = nb.begin(i); j != nb.end(i); ++j) {
       const Eigen::Vector3d nj = N.row(*j).transpose();
       A.noalias() += nj * nj.transpose();
+      const double e = (z - P.row(*j).transpose()).dot(nj);
+      rr += e * e;
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(A);
     if (es.eigenvalues()(0) <= 0.1 * es.eigenvalues()(1) && es.eigenvalues()(1) > 0) {
       line[static_cast<std::size_t>(t)] = 1;
       dir[static_cast<std::size_t>(t)] = es.eigenvectors().col(0);
     }
-    // The RMS distance of z_t from its source's neighbour planes (equa:6's residual per plane).
-    double rr = 0;
-    const Eigen::Vector3d z = ep.P.row(t).transpose();
-    for (const int* j = nb.begin(i); j != nb.end(i); ++j) {
-      const double e = (z - P.row(*j).transpose()).dot(N.row(*j).transpose());
-      rr += e * e;
-    }
+    // The RMS residual per plane (of equa:6 at z_t), for the trust test below.
     resid[static_cast<std::size_t>(t)] = std::sqrt(rr / static_cast<double>(std::max<std::size_t>(1, nb.count(i))));
   }
   // Untrusted edge points (fill_residual_factor) start no link; they may end one, like points
