@@ -1,5 +1,5 @@
 rfeps_add_test(test_pipeline
-  SOURCES test_denoise.cpp test_edge_zone.cpp test_stages.cpp test_consolidate.cpp
+  SOURCES test_denoise.cpp test_edge_zone.cpp test_stages.cpp test_edge_points.cpp test_consolidate.cpp
   LIBS rfeps::pipeline rfeps::gt)
 rfeps_add_test(test_orientation
   SOURCES test_orientation.cpp
