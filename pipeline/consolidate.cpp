@@ -114,8 +114,7 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   EdgePointsResult ep;
   {
     ScopedTimer t(T.t5);
-    ep = generate_edge_points(rp.P, nr.N, nbr.nb, ez.in_zone, nbr.delta, params.edge_points);
-    fill_edge_gaps(ep, rp.P, nr.N, nbr.nb, nbr.delta, nbr.r, params.edge_points);
+    ep = edge_points_step(rp.P, nr.N, nbr.nb, ez.in_zone, nbr.delta, nbr.r, params.edge_points);
   }
   res.edge_points = static_cast<std::size_t>(ep.P.rows());
   res.edge_points_dropped = ep.dropped;

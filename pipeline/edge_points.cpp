@@ -318,4 +318,12 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
   ep.filled = total;
 }
 
+EdgePointsResult edge_points_step(const Points& P, const Points& N, const Neighbourhoods& nb,
+                                  const std::vector<std::uint8_t>& in_zone, double delta, double r,
+                                  const EdgePointsParams& params) {
+  EdgePointsResult ep = generate_edge_points(P, N, nb, in_zone, delta, params);
+  fill_edge_gaps(ep, P, N, nb, delta, r, params);
+  return ep;
+}
+
 }  // namespace rfeps::pipeline

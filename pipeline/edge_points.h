@@ -132,4 +132,10 @@ EdgePointsResult generate_edge_points(const Points& P, const Points& N, const Ne
 void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, const Neighbourhoods& nb, double delta,
                     double r, const EdgePointsParams& params);
 
+/// Step 5 as consolidate() runs it: generate_edge_points, then fill_edge_gaps (`r` the ball
+/// radius, used by the filling only).
+EdgePointsResult edge_points_step(const Points& P, const Points& N, const Neighbourhoods& nb,
+                                  const std::vector<std::uint8_t>& in_zone, double delta, double r,
+                                  const EdgePointsParams& params);
+
 }  // namespace rfeps::pipeline

@@ -72,8 +72,7 @@ void BM_EdgePoints(benchmark::State& st) {  // T5
   const StageInputs& s = inputs(static_cast<std::size_t>(st.range(0)), static_cast<int>(st.range(1)));
   const EdgePointsParams p;
   for (auto _ : st) {  // equa:6 and the gap filling, as consolidate() times them
-    EdgePointsResult ep = generate_edge_points(s.rp.P, s.nr.N, s.nbr.nb, s.ez.in_zone, s.nbr.delta, p);
-    fill_edge_gaps(ep, s.rp.P, s.nr.N, s.nbr.nb, s.nbr.delta, s.nbr.r, p);
+    EdgePointsResult ep = edge_points_step(s.rp.P, s.nr.N, s.nbr.nb, s.ez.in_zone, s.nbr.delta, s.nbr.r, p);
     benchmark::DoNotOptimize(ep.P.data());
   }
 }

@@ -165,8 +165,7 @@ void T5_edge_points(benchmark::State& st) {
   const EdgePointsParams& p = consolidation_params().edge_points;
   std::size_t filled = 0;
   for (auto _ : st) {  // equa:6 and the gap filling, as consolidate() times them
-    EdgePointsResult ep = generate_edge_points(s.rp.P, s.N4, s.nbr.nb, s.ez.in_zone, s.nbr.delta, p);
-    fill_edge_gaps(ep, s.rp.P, s.N4, s.nbr.nb, s.nbr.delta, s.nbr.r, p);
+    EdgePointsResult ep = edge_points_step(s.rp.P, s.N4, s.nbr.nb, s.ez.in_zone, s.nbr.delta, s.nbr.r, p);
     filled = ep.filled;
     benchmark::DoNotOptimize(ep.P.data());
   }

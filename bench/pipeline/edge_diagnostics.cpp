@@ -128,8 +128,7 @@ int main(int argc, char** argv) {
       Points N5 = rp.N;
       if (params.renormalize_after_refinement)
         renormalize_off_zone(rp.P, nb, ez.in_zone, params.denoise.sharp_curvature_f, N5);
-      EdgePointsResult ep = generate_edge_points(rp.P, N5, nb, ez.in_zone, nbr.delta, params.edge_points);
-      fill_edge_gaps(ep, rp.P, N5, nb, nbr.delta, nbr.r, params.edge_points);
+      EdgePointsResult ep = edge_points_step(rp.P, N5, nb, ez.in_zone, nbr.delta, nbr.r, params.edge_points);
       // Back to the GT frame.
       auto back = [&](Points X) {
         sim.invert(X);
