@@ -45,7 +45,9 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// 8: step 2 admits corners to the edge zone (edge_zone.corner_targets), step 3 fits curved
 /// targets (normal_regularization.curvature_f 100, curvature_radius 2.5) and step 5 fills the
 /// gaps between edge points (edge_points.fill_gap_length 10, fill_spacing 1.4).
-inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-8";
+/// 9: step 1's Patches orientation checks the patch signs by ray parity
+/// (denoise.patch_orientation.parity, pipeline/ray_parity.h).
+inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-9";
 /// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
 /// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of
 /// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before.

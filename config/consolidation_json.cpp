@@ -80,6 +80,17 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
       o.integer("min_crease_patch_points", p.denoise.patch_orientation.min_crease_patch_points);
       o.enumeration("propagation", p.denoise.patch_orientation.propagation, kPropagation);
       o.integer("min_support", p.denoise.patch_orientation.min_support);
+      section(o, "parity", [&](IO& q) {
+        pipeline::RayParityParams& pp = p.denoise.patch_orientation.parity;
+        q.boolean("enabled", pp.enabled);
+        q.number("disc_radius", pp.disc_radius);
+        q.number("gap", pp.gap);
+        q.integer("rays_per_patch", pp.rays_per_patch);
+        q.number("majority", pp.majority);
+        q.number("mixed_fraction", pp.mixed_fraction);
+        q.integer("min_decided", pp.min_decided);
+        q.number("min_decided_fraction", pp.min_decided_fraction);
+      });
     });
     s.boolean("sharp_normals", p.denoise.sharp_normals);
     s.number("sharp_curvature_f", p.denoise.sharp_curvature_f);

@@ -1,6 +1,7 @@
 add_library(rfeps_pipeline
   neighbourhood.cpp
   pca_normals.cpp
+  ray_parity.cpp
   denoise.cpp
   edge_zone.cpp
   normal_regularization.cpp

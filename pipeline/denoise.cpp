@@ -272,7 +272,7 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
     // replace them with sharp_normals. The offsets follow their normal's sign.
     const Points decoded = res.N;
     PatchOrientationResult po =
-        orient_normals_patches(res.P, orientation_nb ? *orientation_nb : nb, res.N, params.patch_orientation);
+        orient_normals_patches(res.P, orientation_nb ? *orientation_nb : nb, res.N, params.patch_orientation, delta);
     res.components = po.components;
     for (Eigen::Index i = 0; i < P.rows(); ++i)
       if (res.N.row(i).dot(decoded.row(i)) < 0) x(3 * i) = -x(3 * i);

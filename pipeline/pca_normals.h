@@ -8,6 +8,7 @@
 
 #include "core/knn.h"
 #include "core/types.h"
+#include "pipeline/ray_parity.h"
 
 #include <vector>
 
@@ -61,6 +62,8 @@ struct PatchOrientationParams {
   /// -> agglomerative: `part` 0.5% 0.215 -> 0.0045, 1% 0.071 -> 0.047; fandisk 0.5% 0.0010 ->
   /// 0.0012, 1% 0.012 -> 0.0092.
   PatchPropagation propagation = PatchPropagation::Agglomerative;
+  /// Step 3b, the ray-parity check of the patch signs (our addition, rfeps-consolidation-9).
+  RayParityParams parity;
   /// Throws InvalidInputError unless 0 < smooth_angle_deg <= patch_angle_deg < 90,
   /// 0 <= crease_angle_deg < 90, crease_noise_factor >= 0 and min_crease_patch_points >= 1.
   void validate() const;
@@ -75,6 +78,10 @@ struct PatchOrientationResult {
   int components = 0;      ///< connected components of the neighbourhood graph
   int patches = 0;         ///< smooth patches
   double noise_angle_deg = 0;  ///< median angle between the own-ball and best-ball normal lines
+  double parity_decided_fraction = 0;  ///< step 3b: fraction of the cast points whose rays decided
+  int parity_flipped_patches = 0;      ///< step 3b: patches flipped by their rays
+  int parity_flipped_points = 0;       ///< step 3b: points flipped (with their patch or alone)
+  int parity_mixed_patches = 0;        ///< step 3b: patches whose points were decided one by one
 };
 
 /// PCA normals: for each point the eigenvector of the smallest eigenvalue of the covariance of its
@@ -172,10 +179,28 @@ int orient_normals_mst(const Points& P, const Neighbourhoods& nb, Points& N);
 ///    or along a maximum spanning tree of |summed votes| from the largest patch of each component
 ///    (PatchPropagation); then each component is flipped as a whole when
 ///    sum_i n_i . (p_i - centroid) < 0 (outward for closed shapes);
+/// 3b. the ray-parity check (PatchOrientationParams::parity, our addition in
+///    rfeps-consolidation-9; parity.enabled false = the orientation before it): rays along +n and
+///    -n from up to rays_per_patch points of each patch, against discs of all points
+///    (ray_parity.h), say whether n points out of the closed surface, independently of the other
+///    patches' signs. A patch flips when at least `majority` of its decided points say inward;
+///    a patch whose decided points split (minority >= mixed_fraction) joins two sheets, and each
+///    of its points takes the sign its own rays give. Skipped when under min_decided_fraction of
+///    the cast points are decided (an open surface). The votes and the patch signs above fail
+///    across creases thinner than a ball (a 15-degree wedge, a plate under 5 delta at 0.5%
+///    noise), where whole sheets come out inward; the rays see the two sheets wherever step 1
+///    left them more than a gap apart. Measured (consolidation_figures, 50K, seed 7, step-1
+///    normals, clear flips beyond 2 delta from the GT curves / flips no GT face within 2 delta
+///    supports), off -> on: wedge150 at 0.5% 0.301 / 0.235 -> 0.113 / 0.056, wedge120 at 0.5%
+///    0.0317 / 0.0149 -> 0.0258 / 0.0100, wedge30 0.0091 / 0.0038 -> 0.0088 / 0.0035; cube, block,
+///    L-bracket, cylinder, sphere, wedge60 and wedge90, clean and at 0.5%, and the clean wedges:
+///    unchanged. What is left lies where step 1 pulled the two sheets of a thin wedge within a gap
+///    of each other (their denoised points' offsets across the sheets are then smaller than along
+///    one sheet), which no ray can tell apart;
 /// 4. each row of N is flipped to agree with its reference normal.
 /// Throws InvalidInputError on invalid parameters or when P, N and nb differ in size.
 PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourhoods& nb, Points& N,
-                                              const PatchOrientationParams& params = {});
+                                              const PatchOrientationParams& params = {}, double delta = 0);
 
 /// Flips rows of `N` whose dot product with the matching row of `reference` is negative.
 /// Throws InvalidInputError when the sizes differ.

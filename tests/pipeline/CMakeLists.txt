@@ -2,7 +2,7 @@ rfeps_add_test(test_pipeline
   SOURCES test_denoise.cpp test_edge_zone.cpp test_stages.cpp test_edge_points.cpp test_consolidate.cpp
   LIBS rfeps::pipeline rfeps::gt)
 rfeps_add_test(test_orientation
-  SOURCES test_orientation.cpp
+  SOURCES test_orientation.cpp test_ray_parity.cpp
   LIBS rfeps::pipeline rfeps::gt)
 rfeps_add_test(test_orientation_long
   SOURCES test_orientation_long.cpp

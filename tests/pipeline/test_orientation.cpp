@@ -122,7 +122,8 @@ TEST(Orientation, PatchesIndependentOfTheThreadCountAndRepeatable) {
 // default) switches this input to balls of 3 delta; the orientation keeps the 2-delta balls
 // (consolidate() passes them), because with 3-delta balls the sides join whatever the support.
 // Measured, inward fraction with the adaptive radius: 0.0008 (2-delta orientation balls), 0.458
-// (3-delta ones).
+// (3-delta ones). All of these without the ray-parity check (rfeps-consolidation-9), which brings
+// the two failures to 0.016 (support 1) and 0.024 (3-delta balls).
 TEST(Orientation, PatchesKeepTheTwoSidesOfAThinPlateApart) {
   const double kThick = 0.05;  // 4.8 delta at 20K samples
   const test::AnalyticShape plate =
@@ -134,11 +135,12 @@ TEST(Orientation, PatchesKeepTheTwoSidesOfAThinPlateApart) {
   const NeighbourhoodResult adaptive = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
   ASSERT_EQ(adaptive.radius, 3.0);
   ASSERT_EQ(adaptive.base_nb.size(), adaptive.nb.size());
-  auto run = [&](int support, PatchPropagation propagation) {
+  auto run = [&](int support, PatchPropagation propagation, bool parity = false) {
     DenoiseParams dp;
     dp.orientation = NormalOrientation::Patches;
     dp.patch_orientation.min_support = support;
     dp.patch_orientation.propagation = propagation;
+    dp.patch_orientation.parity.enabled = parity;
     const DenoiseResult d = denoise(s.cloud.P, nbr.nb, nbr.delta, dp);
     return test::orientation_breakdown(plate, s.cloud.P, d.N, s.cloud.N, nbr.delta);
   };
@@ -147,13 +149,18 @@ TEST(Orientation, PatchesKeepTheTwoSidesOfAThinPlateApart) {
   const test::OrientationBreakdown single = run(1, PatchPropagation::SpanningTree);
   const test::OrientationBreakdown tree = run(3, PatchPropagation::SpanningTree);
   const test::OrientationBreakdown joint = run(3, PatchPropagation::Agglomerative);
-  auto run_adaptive = [&](bool base) {
-    const DenoiseResult d = base ? denoise(s.cloud.P, adaptive, DenoiseParams())
-                                 : denoise(s.cloud.P, adaptive.nb, adaptive.delta, DenoiseParams(), Points(),
+  auto run_adaptive = [&](bool base, bool parity = false) {
+    DenoiseParams dp;
+    dp.patch_orientation.parity.enabled = parity;
+    const DenoiseResult d = base ? denoise(s.cloud.P, adaptive, dp)
+                                 : denoise(s.cloud.P, adaptive.nb, adaptive.delta, dp, Points(),
                                            adaptive.noise_sigma, nullptr);
     return test::orientation_breakdown(plate, s.cloud.P, d.N, s.cloud.N, adaptive.delta);
   };
   const test::OrientationBreakdown kept = run_adaptive(true), wide = run_adaptive(false);
+  // The ray-parity check (RayParityParams, on by default) repairs both failures.
+  const test::OrientationBreakdown single_parity = run(1, PatchPropagation::SpanningTree, true),
+                                   wide_parity = run_adaptive(false, true), kept_parity = run_adaptive(true, true);
   DenoiseParams mp;
   mp.orientation = NormalOrientation::Mst;
   const DenoiseResult dm = denoise(s.cloud.P, nbr.nb, nbr.delta, mp);
@@ -163,11 +170,19 @@ TEST(Orientation, PatchesKeepTheTwoSidesOfAThinPlateApart) {
   report("plate, support 3, agglomerative", joint);
   report("plate, adaptive radius, 2-delta orientation balls", kept);
   report("plate, adaptive radius, 3-delta orientation balls", wide);
+  report("plate, support 1, tree, parity", single_parity);
+  report("plate, adaptive, 3-delta balls, parity", wide_parity);
+  report("plate, adaptive, 2-delta balls, parity", kept_parity);
   EXPECT_GT(single.inward_fraction(), 0.1);
   EXPECT_LT(tree.inward_fraction(), 0.001);
   EXPECT_LT(joint.inward_fraction(), 0.001);
   EXPECT_LT(kept.inward_fraction(), 0.003);
   EXPECT_GT(wide.inward_fraction(), 0.1);
+  // Measured: 0.0159 and 0.0240 (what is left lies where step 1 pulled the two sides within a
+  // gap of each other, which no ray can tell apart), 0.0008.
+  EXPECT_LT(single_parity.inward_fraction(), 0.03);
+  EXPECT_LT(wide_parity.inward_fraction(), 0.03);
+  EXPECT_LT(kept_parity.inward_fraction(), 0.003);
 }
 
 TEST(Orientation, PatchesSeparateComponentsAreEachOutward) {

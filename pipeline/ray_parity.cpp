@@ -1,0 +1,156 @@
+#include "pipeline/ray_parity.h"
+
+#include "core/errors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace rfeps::pipeline {
+
+namespace {
+constexpr std::int64_t kMaxCells = std::int64_t(1) << 23;
+}  // namespace
+
+DiscScene::DiscScene(const Points& P, const Points& N, double radius) : P_(P), N_(N), radius_(radius) {
+  if (P.rows() != N.rows())
+    throw InvalidInputError("DiscScene: " + std::to_string(P.rows()) + " points but " + std::to_string(N.rows()) +
+                            " normals");
+  if (!(radius > 0) || !std::isfinite(radius))
+    throw InvalidInputError("DiscScene: the disc radius must be finite and > 0, got " + std::to_string(radius));
+  const Eigen::Index n = P.rows();
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+  if (n > 0) {
+    lo = P.colwise().minCoeff().transpose();
+    hi = P.colwise().maxCoeff().transpose();
+  }
+  lo.array() -= radius;
+  hi.array() += radius;
+  lo_ = lo;
+  h_ = 2.0 * radius;
+  const Eigen::Vector3d ext = hi - lo;
+  for (;;) {
+    std::int64_t total = 1;
+    for (int a = 0; a < 3; ++a) {
+      dims_[a] = std::max(1, static_cast<int>(std::ceil(ext(a) / h_)));
+      total *= dims_[a];
+    }
+    if (total <= kMaxCells) break;
+    h_ *= std::cbrt(static_cast<double>(total) / static_cast<double>(kMaxCells)) * 1.01;
+  }
+  const std::size_t cells = static_cast<std::size_t>(this->cells());
+  auto cell_range = [&](Eigen::Index i, int* c0, int* c1) {
+    for (int a = 0; a < 3; ++a) {
+      c0[a] = std::clamp(static_cast<int>(std::floor((P(i, a) - radius - lo_(a)) / h_)), 0, dims_[a] - 1);
+      c1[a] = std::clamp(static_cast<int>(std::floor((P(i, a) + radius - lo_(a)) / h_)), 0, dims_[a] - 1);
+    }
+  };
+  auto index = [&](int x, int y, int z) {
+    return (static_cast<std::size_t>(z) * static_cast<std::size_t>(dims_[1]) + static_cast<std::size_t>(y)) *
+               static_cast<std::size_t>(dims_[0]) +
+           static_cast<std::size_t>(x);
+  };
+  offset_.assign(cells + 1, 0);
+  int c0[3], c1[3];
+  for (Eigen::Index i = 0; i < n; ++i) {
+    cell_range(i, c0, c1);
+    for (int z = c0[2]; z <= c1[2]; ++z)
+      for (int y = c0[1]; y <= c1[1]; ++y)
+        for (int x = c0[0]; x <= c1[0]; ++x) ++offset_[index(x, y, z) + 1];
+  }
+  for (std::size_t c = 0; c < cells; ++c) offset_[c + 1] += offset_[c];
+  entry_.resize(offset_[cells]);
+  std::vector<std::uint32_t> fill(offset_.begin(), offset_.end() - 1);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    cell_range(i, c0, c1);
+    for (int z = c0[2]; z <= c1[2]; ++z)
+      for (int y = c0[1]; y <= c1[1]; ++y)
+        for (int x = c0[0]; x <= c1[0]; ++x) entry_[fill[index(x, y, z)]++] = static_cast<std::uint32_t>(i);
+  }
+}
+
+int DiscScene::crossings(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double gap) const {
+  int c[3], step[3];
+  double tmax[3], tdelta[3];
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    const double u = (o(a) - lo_(a)) / h_;
+    c[a] = std::clamp(static_cast<int>(std::floor(u)), 0, dims_[a] - 1);
+    if (d(a) > 0) {
+      step[a] = 1;
+      tmax[a] = ((c[a] + 1) * h_ + lo_(a) - o(a)) / d(a);
+      tdelta[a] = h_ / d(a);
+    } else if (d(a) < 0) {
+      step[a] = -1;
+      tmax[a] = (c[a] * h_ + lo_(a) - o(a)) / d(a);
+      tdelta[a] = -h_ / d(a);
+    } else {
+      step[a] = 0;
+      tmax[a] = kInf;
+      tdelta[a] = kInf;
+    }
+  }
+  const double r2 = radius_ * radius_;
+  std::vector<double> hits;
+  double t0 = 0;
+  for (;;) {
+    const double t1 = std::min({tmax[0], tmax[1], tmax[2]});
+    const std::size_t cell =
+        (static_cast<std::size_t>(c[2]) * static_cast<std::size_t>(dims_[1]) + static_cast<std::size_t>(c[1])) *
+            static_cast<std::size_t>(dims_[0]) +
+        static_cast<std::size_t>(c[0]);
+    for (std::uint32_t e = offset_[cell]; e < offset_[cell + 1]; ++e) {
+      const auto j = static_cast<Eigen::Index>(entry_[e]);
+      const Eigen::Vector3d m = N_.row(j).transpose();
+      const double den = d.dot(m);
+      if (std::abs(den) < 1e-9) continue;
+      const Eigen::Vector3d q = P_.row(j).transpose();
+      const double t = (q - o).dot(m) / den;
+      // A hit belongs to the cell its point lies in, so that a disc stored in several cells
+      // counts once (round-off at cell faces may count it twice; the gap merges such twins).
+      if (!(t > 0) || t < t0 - 1e-12 || t > t1 + 1e-12) continue;
+      if ((o + t * d - q).squaredNorm() <= r2) hits.push_back(t);
+    }
+    const int a = tmax[0] <= tmax[1] && tmax[0] <= tmax[2] ? 0 : (tmax[1] <= tmax[2] ? 1 : 2);
+    if (step[a] == 0) break;
+    c[a] += step[a];
+    if (c[a] < 0 || c[a] >= dims_[a]) break;
+    t0 = t1;
+    tmax[a] += tdelta[a];
+  }
+  std::sort(hits.begin(), hits.end());
+  int count = 0;
+  double last = 0;
+  for (double t : hits) {
+    if (t - last > gap) ++count;
+    last = t;
+  }
+  return count;
+}
+
+void RayParityParams::validate() const {
+  if (!(disc_radius > 0) || !std::isfinite(disc_radius) || !(gap > 0) || !std::isfinite(gap))
+    throw InvalidInputError("orientation parity: disc_radius and gap must be finite and > 0, got " +
+                            std::to_string(disc_radius) + " and " + std::to_string(gap));
+  if (rays_per_patch < 1 || min_decided < 1)
+    throw InvalidInputError("orientation parity: rays_per_patch and min_decided must be >= 1, got " +
+                            std::to_string(rays_per_patch) + " and " + std::to_string(min_decided));
+  if (!(majority > 0.5 && majority <= 1))
+    throw InvalidInputError("orientation parity: majority must be in (0.5, 1], got " + std::to_string(majority));
+  if (!(mixed_fraction > 0 && mixed_fraction <= 0.5))
+    throw InvalidInputError("orientation parity: mixed_fraction must be in (0, 0.5], got " +
+                            std::to_string(mixed_fraction));
+  if (!(min_decided_fraction >= 0 && min_decided_fraction <= 1))
+    throw InvalidInputError("orientation parity: min_decided_fraction must be in [0, 1], got " +
+                            std::to_string(min_decided_fraction));
+}
+
+int parity_vote(const DiscScene& scene, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double gap) {
+  const int plus = scene.crossings(p, n, gap) & 1, minus = scene.crossings(p, -n, gap) & 1;
+  if (plus == 0 && minus == 1) return 1;
+  if (plus == 1 && minus == 0) return -1;
+  return 0;
+}
+
+}  // namespace rfeps::pipeline

@@ -1,0 +1,74 @@
+#pragma once
+/// \file ray_parity.h
+/// Inside/outside by ray parity against a point cloud (our addition to step 1's orientation; the
+/// paper orients with PCL's MST propagation). Each point is a disc of radius rho about its
+/// unoriented normal line; a ray from a point of a closed surface crosses the surface an even
+/// number of times when it leaves along the outward normal and an odd number when it leaves
+/// along the inward one, whatever the orientation of the other points. Hits along a ray closer
+/// than `gap` to the previous one belong to the same crossing (a sheet is many overlapping
+/// noisy discs), and the hits chained to the ray's origin are its own sheet.
+
+#include "core/types.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace rfeps::pipeline {
+
+/// Discs of all points in a uniform grid (each disc in every cell its bounding cube overlaps)
+/// for ray traversal (3D DDA, Amanatides and Woo).
+class DiscScene {
+ public:
+  /// `P`, `N`: #P by 3 positions and unit normal lines (sign irrelevant); `radius` > 0: disc
+  /// radius. Throws InvalidInputError on a size mismatch or a radius <= 0.
+  DiscScene(const Points& P, const Points& N, double radius);
+
+  /// Number of surface crossings of the ray o + t d, t > 0 (d unit), beyond the ray's own sheet:
+  /// hits are sorted by t and a hit farther than `gap` from the previous one (the first: from
+  /// t = 0) starts a new crossing.
+  int crossings(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double gap) const;
+
+  /// Cells of the grid (for tests).
+  std::int64_t cells() const { return static_cast<std::int64_t>(dims_[0]) * dims_[1] * dims_[2]; }
+
+ private:
+  const Points& P_;
+  const Points& N_;
+  double radius_, h_;
+  Eigen::Vector3d lo_;
+  int dims_[3];
+  std::vector<std::uint32_t> offset_;  // CSR over cells
+  std::vector<std::uint32_t> entry_;   // point indices
+};
+
+/// Parameters of the ray-parity check of orient_normals_patches (PatchOrientationParams::parity).
+struct RayParityParams {
+  /// Run the check (our addition; false = the patch orientation as before rfeps-consolidation-9).
+  bool enabled = true;
+  /// Disc radius, in units of the spacing delta (the median nearest-neighbour distance).
+  double disc_radius = 1.5;
+  /// Hits closer than this along a ray are one crossing, in units of delta.
+  double gap = 1.0;
+  /// Rays are cast (along +n and -n) from at most this many points of each patch, spread evenly
+  /// over its members.
+  int rays_per_patch = 64;
+  /// A patch is flipped when at least this fraction of its decided points say inward ...
+  double majority = 0.75;
+  /// ... and at least this many of its points were decided (+n even and -n odd, or the reverse).
+  int min_decided = 8;
+  /// A patch whose decided points split with at least this fraction on the minority side joins
+  /// two sheets: each of its points then takes the sign of its own rays where they decide.
+  double mixed_fraction = 0.2;
+  /// The check is skipped when fewer than this fraction of all cast points are decided (an open
+  /// surface: rays escape through its holes).
+  double min_decided_fraction = 0.5;
+  /// Throws InvalidInputError unless disc_radius > 0, gap > 0, rays_per_patch >= 1,
+  /// 0.5 < majority <= 1, 0 < mixed_fraction <= 0.5, min_decided >= 1 and 0 <= min_decided_fraction <= 1.
+  void validate() const;
+};
+
+/// Vote of one point: +1 when the ray along +n crosses the surface an even number of times and
+/// the ray along -n an odd number (n points outward), -1 for the reverse, 0 otherwise.
+int parity_vote(const DiscScene& scene, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double gap);
+
+}  // namespace rfeps::pipeline

@@ -1,0 +1,175 @@
+// Ray parity against point discs (pipeline/ray_parity.h), step 3b of the Patches orientation:
+// the grid traversal against a brute-force count, exact counts on a closed cube, an open sheet
+// that decides nothing, the thin wedge whose inverted sheets it repairs, and the parameter checks.
+#include "core/errors.h"
+#include "pipeline/denoise.h"
+#include "pipeline/neighbourhood.h"
+#include "pipeline/pca_normals.h"
+#include "pipeline/ray_parity.h"
+#include "tests/pipeline/orientation_checks.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+#include <vector>
+
+namespace rfeps::pipeline {
+namespace {
+
+// Every disc tested, no grid: the oracle of DiscScene::crossings.
+int brute_force_crossings(const Points& P, const Points& N, double radius, const Eigen::Vector3d& o,
+                          const Eigen::Vector3d& d, double gap) {
+  std::vector<double> hits;
+  for (Eigen::Index j = 0; j < P.rows(); ++j) {
+    const Eigen::Vector3d m = N.row(j).transpose(), q = P.row(j).transpose();
+    const double den = d.dot(m);
+    if (std::abs(den) < 1e-9) continue;
+    const double t = (q - o).dot(m) / den;
+    if (t > 0 && (o + t * d - q).squaredNorm() <= radius * radius) hits.push_back(t);
+  }
+  std::sort(hits.begin(), hits.end());
+  int count = 0;
+  double last = 0;
+  for (double t : hits) {
+    if (t - last > gap) ++count;
+    last = t;
+  }
+  return count;
+}
+
+Eigen::Vector3d random_unit(std::mt19937_64& rng) {
+  std::normal_distribution<double> g;
+  Eigen::Vector3d v(g(rng), g(rng), g(rng));
+  return v.normalized();
+}
+
+TEST(RayParity, GridCountsMatchBruteForce) {
+  // A noisy sphere and a cube (flat sheets meeting at edges), rays from points of the box and
+  // from the samples themselves, in random directions.
+  for (const char* shape : {"sphere", "cube"}) {
+    const test::SampledShape s = test::sample(test::builtin_shape(shape), 4000, 0.003, 3);
+    const double radius = 0.03, gap = 0.02;
+    const DiscScene scene(s.cloud.P, s.cloud.N, radius);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-0.55, 0.55);
+    int nonzero = 0;
+    for (int k = 0; k < 400; ++k) {
+      const Eigen::Vector3d o = k % 2 ? Eigen::Vector3d(u(rng), u(rng), u(rng))
+                                      : Eigen::Vector3d(s.cloud.P.row(k).transpose());
+      const Eigen::Vector3d d = random_unit(rng);
+      const int fast = scene.crossings(o, d, gap);
+      ASSERT_EQ(fast, brute_force_crossings(s.cloud.P, s.cloud.N, radius, o, d, gap)) << shape << " ray " << k;
+      nonzero += fast > 0;
+    }
+    EXPECT_GT(nonzero, 100) << shape;  // the rays do cross the surface
+  }
+}
+
+TEST(RayParity, ClosedCubeCountsAndVotes) {
+  const test::SampledShape s = test::sample(test::builtin_shape("cube"), 20000, 0.0, 5);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  const double delta = nbr.delta;
+  // Discs of 2 delta leave no hole in a face (of 1.5 delta, ~0.1% of a randomly sampled face is
+  // uncovered: ray 107 below leaves through a point 1.52 delta from the nearest sample).
+  const DiscScene scene(s.cloud.P, s.cloud.N, 2 * delta);
+  // From the centre every ray that leaves the cube away from its edges crosses the surface once
+  // (near an edge the discs of the adjacent face stick out beyond it and may count again).
+  std::mt19937_64 rng(2);
+  int tested = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector3d d = random_unit(rng);
+    const Eigen::Vector3d exit = d * (0.5 / d.cwiseAbs().maxCoeff());
+    if (test::distance_to_edges(s.shape, exit) < 3 * delta) continue;
+    ++tested;
+    ASSERT_EQ(scene.crossings(Eigen::Vector3d::Zero(), d, delta), 1) << k;
+  }
+  EXPECT_GT(tested, 200);
+  // From the samples: the outward normal votes +1, the inward one -1 (away from the edges,
+  // where a ray may run along the adjacent face).
+  std::size_t far = 0, right = 0, wrong = 0;
+  for (Eigen::Index i = 0; i < s.cloud.P.rows(); ++i) {
+    const Eigen::Vector3d p = s.cloud.P.row(i).transpose(), n = s.cloud.N.row(i).transpose();
+    if (test::distance_to_edges(s.shape, p) < 2 * delta) continue;
+    ++far;
+    const int out = parity_vote(scene, p, n, delta), in = parity_vote(scene, p, -n, delta);
+    right += out == 1 && in == -1;
+    wrong += out == -1 || in == 1;
+  }
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_GE(static_cast<double>(right), 0.99 * static_cast<double>(far));
+}
+
+TEST(RayParity, AnOpenSheetDecidesNothing) {
+  // A square sheet: no ray from it crosses anything, so no point is decided and
+  // orient_normals_patches leaves the signs to the patch votes.
+  const int m = 60;
+  Points P(m * m, 3), N(m * m, 3);
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < m; ++b) {
+      P.row(a * m + b) << a / double(m), b / double(m), 0.0;
+      N.row(a * m + b) << 0, 0, 1;
+    }
+  const DiscScene scene(P, N, 1.5 / m);
+  for (Eigen::Index i = 0; i < P.rows(); i += 37)
+    EXPECT_EQ(parity_vote(scene, P.row(i).transpose(), N.row(i).transpose(), 1.0 / m), 0);
+  const NeighbourhoodResult nbr = build_neighbourhoods(P, NeighbourhoodParams());
+  Points Nc = N;
+  const PatchOrientationResult r = orient_normals_patches(P, nbr.nb, Nc, PatchOrientationParams(), nbr.delta);
+  EXPECT_EQ(r.parity_decided_fraction, 0.0);
+  EXPECT_EQ(r.parity_flipped_patches, 0);
+  EXPECT_EQ(r.parity_flipped_points, 0);
+}
+
+// wedge150 at 0.5% noise: its 15-degree base edges are thinner than the ball radius over ~10
+// delta, a patch creeps from the base around them and a large part of the slanted faces comes
+// out inward. The rays see the two sheets wherever step 1 left them apart. Measured (20K, seed 7,
+// inward fraction of the step-1 normals): parity off 0.180, on 0.070.
+TEST(RayParity, RepairsTheInvertedSheetsOfAThinWedge) {
+  const test::SampledShape s = test::sample(test::builtin_shape("wedge150"), 20000, 0.005, 7);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  double inward[2];
+  for (int on = 0; on < 2; ++on) {
+    DenoiseParams dp;
+    dp.patch_orientation.parity.enabled = on == 1;
+    const DenoiseResult d = denoise(s.cloud.P, nbr, dp);
+    inward[on] = test::orientation_breakdown(s.shape, s.cloud.P, d.N, s.cloud.N, nbr.delta).inward_fraction();
+  }
+  std::printf("wedge150 20K 0.5%%: inward fraction parity off %.4f, on %.4f\n", inward[0], inward[1]);
+  EXPECT_GT(inward[0], 0.1);
+  EXPECT_LT(inward[1], 0.5 * inward[0]);
+}
+
+TEST(RayParity, ParametersAndSizesAreChecked) {
+  EXPECT_NO_THROW(RayParityParams().validate());
+  auto bad = [](auto&& set) {
+    RayParityParams p;
+    set(p);
+    EXPECT_THROW(p.validate(), InvalidInputError);
+    PatchOrientationParams o;
+    o.parity = p;
+    EXPECT_THROW(o.validate(), InvalidInputError);
+  };
+  bad([](RayParityParams& p) { p.disc_radius = 0; });
+  bad([](RayParityParams& p) { p.disc_radius = std::nan(""); });
+  bad([](RayParityParams& p) { p.gap = -1; });
+  bad([](RayParityParams& p) { p.gap = std::numeric_limits<double>::infinity(); });
+  bad([](RayParityParams& p) { p.rays_per_patch = 0; });
+  bad([](RayParityParams& p) { p.min_decided = 0; });
+  bad([](RayParityParams& p) { p.majority = 0.5; });
+  bad([](RayParityParams& p) { p.majority = 1.1; });
+  bad([](RayParityParams& p) { p.mixed_fraction = 0; });
+  bad([](RayParityParams& p) { p.mixed_fraction = 0.6; });
+  bad([](RayParityParams& p) { p.min_decided_fraction = -0.1; });
+  bad([](RayParityParams& p) { p.min_decided_fraction = 1.5; });
+  const Points P = Points::Zero(4, 3), N3 = Points::Zero(3, 3), N4 = Points::Zero(4, 3);
+  EXPECT_THROW(DiscScene(P, N3, 0.1), InvalidInputError);
+  EXPECT_THROW(DiscScene(P, N4, 0.0), InvalidInputError);
+  EXPECT_THROW(DiscScene(P, N4, -1.0), InvalidInputError);
+}
+
+}  // namespace
+}  // namespace rfeps::pipeline
