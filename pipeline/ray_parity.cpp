@@ -119,6 +119,10 @@ int DiscScene::crossings(const Eigen::Vector3d& o, const Eigen::Vector3d& d, dou
     t0 = t1;
     tmax[a] += tdelta[a];
   }
+  return count_crossings(hits, gap);
+}
+
+int count_crossings(std::vector<double>& hits, double gap) {
   std::sort(hits.begin(), hits.end());
   int count = 0;
   double last = 0;

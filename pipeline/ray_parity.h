@@ -67,6 +67,10 @@ struct RayParityParams {
   void validate() const;
 };
 
+/// Crossings among the hit distances t > 0 of one ray (sorted in place): a hit farther than `gap`
+/// from the previous one (the first: from t = 0) starts a new crossing.
+int count_crossings(std::vector<double>& hits, double gap);
+
 /// Vote of one point: +1 when the ray along +n crosses the surface an even number of times and
 /// the ray along -n an odd number (n points outward), -1 for the reverse, 0 otherwise.
 int parity_vote(const DiscScene& scene, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double gap);

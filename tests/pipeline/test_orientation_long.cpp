@@ -27,8 +27,8 @@ test::OrientationBreakdown step1_breakdown(const std::string& shape, double nois
 
 class OrientationLong : public ::testing::TestWithParam<const char*> {};
 
-// Bounds and the exclusion of wedge150 as in test_orientation.cpp (20K): inward <= 0.1% clean,
-// < 1% at 0.5% noise.
+// Bounds as in test_orientation.cpp (20K): inward <= 0.1% clean, < 1% at 0.5% noise; wedge150,
+// left out there, is in here since the ray-parity check (clean 0.0005).
 TEST_P(OrientationLong, Clean50K) {
   const test::OrientationBreakdown b = step1_breakdown(GetParam(), 0.0);
   EXPECT_LE(b.inward_fraction(), 0.001);
@@ -37,15 +37,18 @@ TEST_P(OrientationLong, Clean50K) {
 // wedge120: 0.0157 inward since rfeps-consolidation-4 (the noise-adaptive radius denoises it with
 // 3-delta balls; 0.0051 with the fixed 2 delta, 0.0103 with 3-delta orientation balls too), which
 // steps 3-5 absorb: end to end its F1 / NC at 0.5% rose from 0.748 / 0.874 to 0.812 / 0.958
-// (results/paper_defaults_builtin_cgal4/).
+// (results/paper_defaults_builtin_cgal4/); 0.0116 with the ray-parity check (rfeps-consolidation-9).
+// wedge150, whose 15-degree base edges lie outside the paper's 30-150 degrees: 0.235 inward before
+// the ray-parity check, 0.061 with it (what is left: where step 1 pulled the two sheets together).
 TEST_P(OrientationLong, HalfPercentNoise50K) {
-  const test::OrientationBreakdown b = step1_breakdown(GetParam(), 0.005);
-  EXPECT_LT(b.inward_fraction(), std::string(GetParam()) == "wedge120" ? 0.02 : 0.01);
+  const std::string shape = GetParam();
+  const test::OrientationBreakdown b = step1_breakdown(shape, 0.005);
+  EXPECT_LT(b.inward_fraction(), shape == "wedge150" ? 0.1 : shape == "wedge120" ? 0.02 : 0.01);
 }
 
 INSTANTIATE_TEST_SUITE_P(BuiltIn, OrientationLong,
                          ::testing::Values("cube", "block", "lbracket", "cylinder", "sphere", "wedge30", "wedge60",
-                                           "wedge90", "wedge120"),
+                                           "wedge90", "wedge120", "wedge150"),
                          [](const ::testing::TestParamInfo<const char*>& i) { return std::string(i.param); });
 
 }  // namespace

@@ -20,7 +20,8 @@
 namespace rfeps::pipeline {
 namespace {
 
-// Every disc tested, no grid: the oracle of DiscScene::crossings.
+// Every disc tested, no grid: the oracle of DiscScene::crossings (the same grouping of the hits,
+// tested on its own in CrossingsGroupHitsByTheGap).
 int brute_force_crossings(const Points& P, const Points& N, double radius, const Eigen::Vector3d& o,
                           const Eigen::Vector3d& d, double gap) {
   std::vector<double> hits;
@@ -31,14 +32,7 @@ int brute_force_crossings(const Points& P, const Points& N, double radius, const
     const double t = (q - o).dot(m) / den;
     if (t > 0 && (o + t * d - q).squaredNorm() <= radius * radius) hits.push_back(t);
   }
-  std::sort(hits.begin(), hits.end());
-  int count = 0;
-  double last = 0;
-  for (double t : hits) {
-    if (t - last > gap) ++count;
-    last = t;
-  }
-  return count;
+  return count_crossings(hits, gap);
 }
 
 Eigen::Vector3d random_unit(std::mt19937_64& rng) {
@@ -67,6 +61,20 @@ TEST(RayParity, GridCountsMatchBruteForce) {
     }
     EXPECT_GT(nonzero, 100) << shape;  // the rays do cross the surface
   }
+}
+
+TEST(RayParity, CrossingsGroupHitsByTheGap) {
+  std::vector<double> none;
+  EXPECT_EQ(count_crossings(none, 0.1), 0);
+  // The own sheet (chained to t = 0), then two sheets; unsorted input.
+  std::vector<double> hits{0.52, 0.05, 0.12, 0.5, 0.95, 0.58, 1.0};
+  EXPECT_EQ(count_crossings(hits, 0.1), 2);
+  EXPECT_TRUE(std::is_sorted(hits.begin(), hits.end()));
+  // A first hit beyond the gap is a crossing; a wider gap merges everything.
+  std::vector<double> far{0.3, 0.35};
+  EXPECT_EQ(count_crossings(far, 0.1), 1);
+  std::vector<double> all{0.05, 0.5, 0.95};
+  EXPECT_EQ(count_crossings(all, 0.5), 0);
 }
 
 TEST(RayParity, ClosedCubeCountsAndVotes) {
