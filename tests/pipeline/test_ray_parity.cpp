@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -149,6 +151,25 @@ TEST(RayParity, RepairsTheInvertedSheetsOfAThinWedge) {
   std::printf("wedge150 20K 0.5%%: inward fraction parity off %.4f, on %.4f\n", inward[0], inward[1]);
   EXPECT_GT(inward[0], 0.1);
   EXPECT_LT(inward[1], 0.5 * inward[0]);
+}
+
+// The votes are per ray and the flips applied in index order: the same signs on 1 and 2 threads,
+// on an input where the check does flip (the raw noisy wedge150, PCA normals).
+TEST(RayParity, IndependentOfTheThreadCount) {
+  const test::SampledShape s = test::sample(test::builtin_shape("wedge150"), 20000, 0.005, 7);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  const Points N0 = pca_normals(s.cloud.P, nbr.nb);
+  const int before = omp_get_max_threads();
+  Points A = N0, B = N0;
+  omp_set_num_threads(1);
+  const PatchOrientationResult ra = orient_normals_patches(s.cloud.P, nbr.nb, A, PatchOrientationParams(), nbr.delta);
+  omp_set_num_threads(2);
+  const PatchOrientationResult rb = orient_normals_patches(s.cloud.P, nbr.nb, B, PatchOrientationParams(), nbr.delta);
+  omp_set_num_threads(before);
+  EXPECT_GT(ra.parity_flipped_points, 0);
+  EXPECT_EQ(ra.parity_flipped_points, rb.parity_flipped_points);
+  EXPECT_EQ(ra.parity_decided_fraction, rb.parity_decided_fraction);
+  EXPECT_TRUE(A == B);
 }
 
 TEST(RayParity, ParametersAndSizesAreChecked) {
