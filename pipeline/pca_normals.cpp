@@ -446,10 +446,6 @@ std::vector<double> agglomerative_signs(const std::vector<PatchEdge>& edges, con
   return sign;
 }
 
-}  // namespace
-
-namespace {
-
 // Step 3b of orient_normals_patches (RayParityParams): flips the patches whose sampled points'
 // rays mostly say that their oriented normals S point into the surface.
 void parity_check(const Points& P, double delta, const std::vector<int>& patch, std::size_t np,
@@ -710,7 +706,9 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
   if (params.parity.enabled && n > 6)
     parity_check(P, delta > 0 ? delta : average_spacing(P), patch, np, params.parity, S, res);
   log_debug("orient_normals_patches: ", np, " patches, ", edges.size(), " patch pairs, ", res.components,
-            " components");
+            " components; parity: ", res.parity_decided_fraction, " of the rays decided, ",
+            res.parity_flipped_patches, " patches and ", res.parity_flipped_points, " points flipped, ",
+            res.parity_mixed_patches, " mixed patches");
   // 4. The given normals follow the reference.
   orient_normals_like(S, N);
   return res;

@@ -198,6 +198,7 @@ int orient_normals_mst(const Points& P, const Neighbourhoods& nb, Points& N);
 ///    of each other (their denoised points' offsets across the sheets are then smaller than along
 ///    one sheet), which no ray can tell apart;
 /// 4. each row of N is flipped to agree with its reference normal.
+/// `delta`: the spacing that scales the parity check's discs and gap (0: average_spacing(P)).
 /// Throws InvalidInputError on invalid parameters or when P, N and nb differ in size.
 PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourhoods& nb, Points& N,
                                               const PatchOrientationParams& params = {}, double delta = 0);
