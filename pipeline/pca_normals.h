@@ -191,10 +191,10 @@ int orient_normals_mst(const Points& P, const Neighbourhoods& nb, Points& N);
 ///    noise), where whole sheets come out inward; the rays see the two sheets wherever step 1
 ///    left them more than a gap apart. Measured (consolidation_figures, 50K, seed 7, step-1
 ///    normals, clear flips beyond 2 delta from the GT curves / flips no GT face within 2 delta
-///    supports), off -> on: wedge150 at 0.5% 0.301 / 0.235 -> 0.113 / 0.056, wedge120 at 0.5%
-///    0.0317 / 0.0149 -> 0.0258 / 0.0100, wedge30 0.0091 / 0.0038 -> 0.0088 / 0.0035; cube, block,
-///    L-bracket, cylinder, sphere, wedge60 and wedge90, clean and at 0.5%, and the clean wedges:
-///    unchanged. What is left lies where step 1 pulled the two sheets of a thin wedge within a gap
+///    supports), off -> on: wedge150 at 0.5% 0.301 / 0.235 -> 0.115 / 0.057, wedge120 at 0.5%
+///    0.0317 / 0.0149 -> 0.0272 / 0.0109, wedge30 0.0091 / 0.0038 -> 0.0088 / 0.0035; cube, block,
+///    L-bracket, cylinder, sphere, wedge60 and wedge90, clean and at 0.5%, and the clean wedges
+///    within 0.0001 (clean wedge30 0.0020 -> 0.0019). What is left lies where step 1 pulled the two sheets of a thin wedge within a gap
 ///    of each other (their denoised points' offsets across the sheets are then smaller than along
 ///    one sheet), which no ray can tell apart;
 /// 4. each row of N is flipped to agree with its reference normal.
