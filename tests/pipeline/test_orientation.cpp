@@ -65,7 +65,8 @@ TEST(Orientation, MstFlipsWholeFacesOfWedgesPatchesDoNot) {
 // highest) and <= 0.1% on the other shapes (measured <= 0.02%; with min_support 1 and
 // the spanning tree block had 0.72%). wedge150 is left out:
 // its 15-degree base edges are thinner than 2 delta over ~8 delta, the patches creep around them
-// and a face comes out inward already when clean (inward 20% at 20K; at 50K 42%, MST 45%).
+// and a face came out inward already when clean (inward 20% at 20K; at 50K 42%, MST 45%). The
+// ray-parity check repairs most of that (test_ray_parity.cpp; the long tests include wedge150).
 class OrientationOnShape : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(OrientationOnShape, FewInwardClean) {

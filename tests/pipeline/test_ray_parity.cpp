@@ -137,7 +137,7 @@ TEST(RayParity, AnOpenSheetDecidesNothing) {
 // wedge150 at 0.5% noise: its 15-degree base edges are thinner than the ball radius over ~10
 // delta, a patch creeps from the base around them and a large part of the slanted faces comes
 // out inward. The rays see the two sheets wherever step 1 left them apart. Measured (20K, seed 7,
-// inward fraction of the step-1 normals): parity off 0.180, on 0.070.
+// inward fraction of the step-1 normals): parity off 0.361, on 0.072.
 TEST(RayParity, RepairsTheInvertedSheetsOfAThinWedge) {
   const test::SampledShape s = test::sample(test::builtin_shape("wedge150"), 20000, 0.005, 7);
   const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
