@@ -63,6 +63,13 @@ TEST(ShippedConfigs, ExperimentsParseAndExpand) {
   const Experiment depth = load_experiment(kConfigs + "experiments/spr_depth.json");
   EXPECT_EQ(expand_cases(smoke, depth).size(), 2u * 2u * 3u);  // default + depth 7 + depth 8
 
+  const Experiment parity = load_experiment(kConfigs + "experiments/orientation_parity.json");
+  ASSERT_EQ(parity.parameter_sets.size(), 2u);  // the implicit default set first
+  EXPECT_EQ(parity.parameter_sets[1].name, "no_parity");
+  EXPECT_EQ(parity.parameter_sets[1].patch,
+            path_patch(resolve_parameter_path("consolidation.denoise.patch_orientation.parity.enabled"), false));
+  EXPECT_EQ(expand_cases(smoke, parity).size(), 2u * 4u * 2u);  // default + no_parity
+
   const Experiment sm = load_experiment(kConfigs + "experiments/smoke.json");
   EXPECT_EQ(sm.n_points, 10000u);
   const std::vector<Case> cases = expand_cases(smoke, sm);
