@@ -1,5 +1,6 @@
 // `rfeps consolidate --in CLOUD --out CLOUD [--config JSON] [--stats JSON]`: paper steps 1-5.
 #include "app/commands.h"
+#include "app/pipeline_run.h"
 #include "config/consolidation_json.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -62,7 +63,6 @@ Command add_consolidate_command(CLI::App& app) {
             const pipeline::ConsolidationParams params = params_from_config_file(o->config);
             const PointCloud cloud = read_point_cloud(o->in);
             const pipeline::ConsolidationResult r = pipeline::consolidate(cloud, params);
-            write_point_cloud(o->out, r.cloud);
             nlohmann::json s;
             s["input"] = o->in;
             s["output"] = o->out;
@@ -76,6 +76,8 @@ Command add_consolidate_command(CLI::App& app) {
             s["thin_rejected"] = r.thin_rejected;
             s["fallback_neighbourhoods"] = r.fallback_neighbourhoods;
             s["components"] = r.components;
+            if (params.denoise.orientation == pipeline::NormalOrientation::Patches)
+              s["orientation"] = orientation_stats(r);
             s["delta"] = r.delta;
             s["delta_normalized"] = r.delta_normalized;
             s["radius"] = r.radius;
@@ -86,7 +88,9 @@ Command add_consolidate_command(CLI::App& app) {
                           {"T4", r.times.t4}, {"T5", r.times.t5}, {"total", r.times.total()}};
             s["consolidation"] = config::consolidation_to_json(params);
             const std::string stats = o->stats.empty() ? stats_path_for(o->out) : o->stats;
-            write_text_atomic(stats, s.dump(2) + "\n");
+            const std::string text = s.dump(2) + "\n";
+            write_all_or_nothing({{o->out, [&](const std::string& p) { write_point_cloud(p, r.cloud); }},
+                                  {stats, [&](const std::string& p) { write_text_atomic(p, text); }}});
             std::cout << r.input_points << " points -> " << r.cloud.size() << " (" << r.edge_zone_points
                       << " edge zone, " << r.edge_points << " edge points), delta " << r.delta << ", "
                       << r.times.total() << " s -> " << o->out << ", " << stats << '\n';

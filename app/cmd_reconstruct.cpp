@@ -121,9 +121,10 @@ Command add_reconstruct_command(CLI::App& app) {
             const pipeline::ReconstructionResult r = pipeline::reconstruct(cloud, params);
             const std::filesystem::path out(o->out);
             const std::string stem = (out.parent_path() / out.stem()).string();
-            write_mesh(o->out, r.mesh);
-            write_feature_curves(stem + "_features.obj", r.features);
-            write_text_atomic(stem + "_stats.json", stats_json(r, params).dump(2) + "\n");
+            const std::string text = stats_json(r, params).dump(2) + "\n";
+            write_all_or_nothing({{o->out, [&](const std::string& p) { write_mesh(p, r.mesh); }},
+                                  {stem + "_features.obj", [&](const std::string& p) { write_feature_curves(p, r.features); }},
+                                  {stem + "_stats.json", [&](const std::string& p) { write_text_atomic(p, text); }}});
             std::cout << o->in << ": " << r.mesh.V.rows() << " vertices, " << r.mesh.F.rows() << " faces, "
                       << r.features.size() << " feature lines, SPR " << r.spr_seconds << " s, RPD "
                       << r.rpd_seconds << " s, repair changes " << r.repair.changes()

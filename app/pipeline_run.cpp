@@ -29,6 +29,16 @@ void ensure_normals(PointCloud& cloud, json& times) {
 
 }  // namespace
 
+json orientation_stats(const pipeline::ConsolidationResult& r) {
+  json o = {{"patches", r.orientation_patches}, {"parity", nullptr}};
+  if (r.parity_decided_fraction >= 0)
+    o["parity"] = {{"decided_fraction", r.parity_decided_fraction},
+                   {"flipped_patches", r.parity_flipped_patches},
+                   {"flipped_points", r.parity_flipped_points},
+                   {"mixed_patches", r.parity_mixed_patches}};
+  return o;
+}
+
 ConsolidationStage run_consolidation(const PointCloud& input, const config::PipelineConfig& cfg) {
   ConsolidationStage st;
   st.times = json::object();
@@ -42,6 +52,8 @@ ConsolidationStage run_consolidation(const PointCloud& input, const config::Pipe
                {"thin_rejected", r.thin_rejected}, {"edge_points", r.edge_points},
                {"delta", r.delta}, {"radius", r.radius}, {"components", r.components}};
     if (r.noise_sigma >= 0) st.info["noise_sigma"] = r.noise_sigma;
+    if (cfg.consolidation.denoise.orientation == pipeline::NormalOrientation::Patches)
+      st.info["orientation"] = orientation_stats(r);
     if (cfg.consolidation.denoise.max_offset_noise > 0) st.info["offsets_capped"] = r.offsets_capped;
     if (cfg.consolidation.edge_points.fill_gap_length > 0) st.info["edge_points_filled"] = r.edge_points_filled;
   } else {

@@ -10,7 +10,17 @@
 
 #include <string>
 
+namespace rfeps::pipeline {
+struct ConsolidationResult;
+}
+
 namespace rfeps::app {
+
+/// Step 1's Patches orientation of a consolidation, for the reports (`rfeps consolidate`'s stats
+/// JSON and the `consolidation` object of run and batch reports): {"patches", "parity":
+/// {"decided_fraction", "flipped_patches", "flipped_points", "mixed_patches"}}, the parity object
+/// null when the ray-parity check did not run.
+nlohmann::json orientation_stats(const pipeline::ConsolidationResult& r);
 
 /// Ground truth of a run (optional).
 struct GroundTruthRef {

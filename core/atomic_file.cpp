@@ -85,6 +85,18 @@ void write_text_atomic(const std::string& path, const std::string& text) {
   write_file_atomic(path, [&](std::ostream& os) { os << text; }, true);
 }
 
+void write_all_or_nothing(const std::vector<OutputFile>& outputs) {
+  for (std::size_t k = 0; k < outputs.size(); ++k) {
+    try {
+      outputs[k].write(outputs[k].path);
+    } catch (...) {
+      std::error_code ec;
+      for (std::size_t j = 0; j < k; ++j) fs::remove(outputs[j].path, ec);
+      throw;
+    }
+  }
+}
+
 std::string read_text_file(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw IoError(path + ": file does not exist");

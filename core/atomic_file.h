@@ -7,6 +7,7 @@
 #include <functional>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 namespace rfeps {
 
@@ -22,6 +23,18 @@ void write_path_atomic(const std::string& path, const std::function<bool(const s
 
 /// Writes a whole string atomically.
 void write_text_atomic(const std::string& path, const std::string& text);
+
+/// One output of write_all_or_nothing: its path and a writer that writes it (atomically, e.g.
+/// with write_text_atomic or an io.h writer).
+struct OutputFile {
+  std::string path;
+  std::function<void(const std::string& path)> write;
+};
+
+/// Writes several outputs of one command in order; when one fails, the ones already written are
+/// removed before the error is rethrown, so that a command leaves all its outputs or none (each
+/// single write is atomic already).
+void write_all_or_nothing(const std::vector<OutputFile>& outputs);
 
 /// Reads a whole file; throws IoError naming the file when it is missing or unreadable.
 std::string read_text_file(const std::string& path);

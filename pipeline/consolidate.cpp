@@ -75,6 +75,11 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   if (res.noise_sigma < 0 && d.noise_sigma >= 0) res.noise_sigma = d.noise_sigma * sim.scale;
   res.offsets_capped = d.offsets_capped;
   res.components = d.components;
+  res.orientation_patches = d.patches;
+  res.parity_decided_fraction = d.parity_decided_fraction;
+  res.parity_flipped_patches = d.parity_flipped_patches;
+  res.parity_flipped_points = d.parity_flipped_points;
+  res.parity_mixed_patches = d.parity_mixed_patches;
   res.denoise_iterations = d.iterations;
   res.step1_normals = d.N;
   report(0.45);

@@ -3,3 +3,9 @@ rfeps_add_test(test_app_batch_executor
   SOURCES test_batch_executor.cpp ${PROJECT_SOURCE_DIR}/app/batch_executor.cpp ${PROJECT_SOURCE_DIR}/app/pipeline_run.cpp
   LIBS rfeps::batch rfeps::baselines_registry rfeps::eval rfeps::config rfeps::pipeline rfeps::gt rfeps::core
        OpenMP::OpenMP_CXX)
+
+# End-to-end run of `rfeps consolidate` (the CLI target is defined before tests/ in the top level).
+if(TARGET rfeps)
+  add_test(NAME cli.consolidate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_consolidate.sh $<TARGET_FILE:rfeps>)
+  set_tests_properties(cli.consolidate PROPERTIES LABELS unit)
+endif()

@@ -55,6 +55,26 @@ TEST(AtomicFile, FailingWriterLeavesNothing) {
   fs::remove_all(d);
 }
 
+TEST(AtomicFile, AllOrNothingRemovesTheEarlierOutputsOnAFailure) {
+  const fs::path d = fresh_dir("atomic_all");
+  const std::string a = (d / "a.txt").string(), b = (d / "b.txt").string();
+  auto text = [](const char* t) { return [t](const std::string& p) { write_text_atomic(p, t); }; };
+  write_all_or_nothing({{a, text("1")}, {b, text("2")}});
+  EXPECT_EQ(read_text_file(a), "1");
+  EXPECT_EQ(read_text_file(b), "2");
+  // The second output's folder does not exist: the first, written already, is removed.
+  const std::string c = (d / "c.txt").string(), bad = (d / "missing" / "x.txt").string();
+  EXPECT_THROW(write_all_or_nothing({{c, text("3")}, {bad, text("4")}}), IoError);
+  EXPECT_FALSE(fs::exists(c));
+  // A writer that throws: the same, and the error is the writer's.
+  EXPECT_THROW(write_all_or_nothing({{c, text("3")}, {b, [](const std::string&) { throw InvalidInputError("x"); }}}),
+               InvalidInputError);
+  EXPECT_FALSE(fs::exists(c));
+  EXPECT_EQ(read_text_file(b), "2");  // a failed output keeps the earlier file at its own path
+  EXPECT_EQ(count_files(d), 2u);
+  fs::remove_all(d);
+}
+
 TEST(AtomicFile, ErrorsNameTheFile) {
   try {
     read_text_file("/nonexistent/dir/x.txt");
