@@ -61,8 +61,18 @@ Command add_consolidate_command(CLI::App& app) {
   sub->add_option("--stats", o->stats, "Stats JSON (default: beside --out, <stem>.stats.json)");
   return {sub, [o] {
             const pipeline::ConsolidationParams params = params_from_config_file(o->config);
+            try {
+              params.validate();  // before the input is read; the message names the parameter
+            } catch (const InvalidInputError& e) {
+              throw InvalidInputError((o->config.empty() ? std::string("defaults") : o->config) + ": " + e.what());
+            }
             const PointCloud cloud = read_point_cloud(o->in);
-            const pipeline::ConsolidationResult r = pipeline::consolidate(cloud, params);
+            pipeline::ConsolidationResult r;
+            try {
+              r = pipeline::consolidate(cloud, params);
+            } catch (const InvalidInputError& e) {  // the parameters are valid: the data is not
+              throw InvalidInputError(o->in + ": " + e.what());
+            }
             nlohmann::json s;
             s["input"] = o->in;
             s["output"] = o->out;

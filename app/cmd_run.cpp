@@ -89,8 +89,12 @@ Command add_run_command(CLI::App& app) {
             if (o->in.empty() && o->shape.empty()) throw InvalidInputError("run: give --in CLOUD or --shape NAME");
             const config::PipelineConfig cfg = o->config.empty() ? config::PipelineConfig{} : config::read_pipeline_config(o->config);
             std::error_code ec;
+            const bool existed = fs::exists(o->out, ec);
             fs::create_directories(o->out, ec);
             if (ec) throw IoError(o->out + ": cannot create folder: " + ec.message());
+            // A failed run leaves no partial output: the files it writes (report.json last) are
+            // removed again, and the folder too when this run created it.
+            try {
 
             PointCloud input;
             TriangleMesh gt_mesh;
@@ -121,11 +125,23 @@ Command add_run_command(CLI::App& app) {
               }
             }
             write_point_cloud((fs::path(o->out) / "input.ply").string(), input);
-            nlohmann::json report = run_pipeline(input, cfg, gt.mesh ? &gt : nullptr, o->out);
+            nlohmann::json report;
+            try {
+              report = run_pipeline(input, cfg, gt.mesh ? &gt : nullptr, o->out);
+            } catch (const InvalidInputError& e) {  // name the input the data error is about
+              throw InvalidInputError((o->in.empty() ? "--shape " + o->shape : o->in) + ": " + e.what());
+            }
             report["input"] = source;
             report["config"] = config::pipeline_config_to_json(cfg);
             write_text_atomic((fs::path(o->out) / "report.json").string(), report.dump(2) + "\n");
             print_summary(report, o->out);
+            } catch (...) {
+              for (const char* f : {"report.json", "gt.ply", "gt_features.obj", "input.ply", "consolidated.ply",
+                                    "mesh.ply", "feature_lines.obj"})
+                fs::remove(fs::path(o->out) / f, ec);
+              if (!existed) fs::remove(o->out, ec);  // only when empty
+              throw;
+            }
           }};
 }
 

@@ -59,7 +59,7 @@ grep -q "missing.ply" err.txt || fail "error does not name the file"
 [ ! -e e.ply ] && [ ! -e e.stats.json ] || fail "output written on error"
 echo '{"consolidation": {"neighbourhood": {"radius": -1}}}' > bad.json
 if "$rfeps" consolidate --in pts.ply --out e.ply --config bad.json 2> err.txt; then fail "bad radius accepted"; fi
-grep -q "radius" err.txt || fail "error does not name the parameter"
+grep -q "bad.json: .*radius" err.txt || fail "error does not name the config and the parameter"
 [ ! -e e.ply ] || fail "output written on a config error"
 echo '{"consolidation": {"denoise": {"patch_orientation": {"parity": {"majority": 0.4}}}}}' > bad2.json
 if "$rfeps" consolidate --in pts.ply --out e.ply --config bad2.json 2> err.txt; then fail "bad majority accepted"; fi
@@ -71,6 +71,9 @@ property float x
 end_header' > trunc.ply
 if "$rfeps" consolidate --in trunc.ply --out e.ply 2> err.txt; then fail "truncated input accepted"; fi
 grep -q "trunc.ply" err.txt || fail "error does not name the truncated file"
+printf 'ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n1 1 1\n' > five.ply
+if "$rfeps" consolidate --in five.ply --out e.ply 2> err.txt; then fail "five points accepted"; fi
+grep -q "five.ply: .*7 points" err.txt || fail "error does not name the file and the problem"
 if "$rfeps" consolidate --in pts.ply --out no_such_dir/e.ply 2> /dev/null; then fail "unwritable output accepted"; fi
 # The stats cannot be written: the cloud, written first, is removed again.
 if "$rfeps" consolidate --in pts.ply --out e.ply --stats no_such_dir/s.json 2> err.txt; then fail "unwritable stats accepted"; fi
