@@ -60,17 +60,14 @@ Command add_consolidate_command(CLI::App& app) {
   sub->add_option("--config", o->config, "Config JSON (its \"consolidation\" section is used)");
   sub->add_option("--stats", o->stats, "Stats JSON (default: beside --out, <stem>.stats.json)");
   return {sub, [o] {
+            // params_from_config_file has validated the parameters (its errors name the config
+            // file), so what consolidate() refuses is the data.
             const pipeline::ConsolidationParams params = params_from_config_file(o->config);
-            try {
-              params.validate();  // before the input is read; the message names the parameter
-            } catch (const InvalidInputError& e) {
-              throw InvalidInputError((o->config.empty() ? std::string("defaults") : o->config) + ": " + e.what());
-            }
             const PointCloud cloud = read_point_cloud(o->in);
             pipeline::ConsolidationResult r;
             try {
               r = pipeline::consolidate(cloud, params);
-            } catch (const InvalidInputError& e) {  // the parameters are valid: the data is not
+            } catch (const InvalidInputError& e) {
               throw InvalidInputError(o->in + ": " + e.what());
             }
             nlohmann::json s;

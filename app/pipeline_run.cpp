@@ -31,11 +31,11 @@ void ensure_normals(PointCloud& cloud, json& times) {
 
 json orientation_stats(const pipeline::ConsolidationResult& r) {
   json o = {{"patches", r.orientation_patches}, {"parity", nullptr}};
-  if (r.parity_decided_fraction >= 0)
-    o["parity"] = {{"decided_fraction", r.parity_decided_fraction},
-                   {"flipped_patches", r.parity_flipped_patches},
-                   {"flipped_points", r.parity_flipped_points},
-                   {"mixed_patches", r.parity_mixed_patches}};
+  if (r.parity.ran)
+    o["parity"] = {{"decided_fraction", r.parity.decided_fraction},
+                   {"flipped_patches", r.parity.flipped_patches},
+                   {"flipped_points", r.parity.flipped_points},
+                   {"mixed_patches", r.parity.mixed_patches}};
   return o;
 }
 

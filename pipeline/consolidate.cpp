@@ -76,10 +76,7 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   res.offsets_capped = d.offsets_capped;
   res.components = d.components;
   res.orientation_patches = d.patches;
-  res.parity_decided_fraction = d.parity_decided_fraction;
-  res.parity_flipped_patches = d.parity_flipped_patches;
-  res.parity_flipped_points = d.parity_flipped_points;
-  res.parity_mixed_patches = d.parity_mixed_patches;
+  res.parity = d.parity;
   res.denoise_iterations = d.iterations;
   res.step1_normals = d.N;
   report(0.45);

@@ -76,11 +76,9 @@ struct ConsolidationResult {
   std::size_t edge_points_filled = 0;  ///< of edge_points, inserted by the gap filling
   std::size_t fallback_neighbourhoods = 0;  ///< points with the kNN fallback
   int components = 0;                 ///< components of the neighbourhood graph (orientation)
-  /// Step 1's Patches orientation (DenoiseResult): patches, and the ray-parity check's decided
-  /// fraction (-1: not run), flipped patches and points, and mixed patches.
+  /// Step 1's Patches orientation (DenoiseResult): its smooth patches and its ray-parity check.
   int orientation_patches = 0;
-  double parity_decided_fraction = -1;
-  int parity_flipped_patches = 0, parity_flipped_points = 0, parity_mixed_patches = 0;
+  ParityCheckResult parity;
   int denoise_iterations = 0;
   int refine_iterations = 0;
   std::size_t flipped_normals = 0;    ///< perturbation experiments

@@ -275,10 +275,7 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
         orient_normals_patches(res.P, orientation_nb ? *orientation_nb : nb, res.N, params.patch_orientation, delta);
     res.components = po.components;
     res.patches = po.patches;
-    if (params.patch_orientation.parity.enabled) res.parity_decided_fraction = po.parity_decided_fraction;
-    res.parity_flipped_patches = po.parity_flipped_patches;
-    res.parity_flipped_points = po.parity_flipped_points;
-    res.parity_mixed_patches = po.parity_mixed_patches;
+    res.parity = po.parity;
     for (Eigen::Index i = 0; i < P.rows(); ++i)
       if (res.N.row(i).dot(decoded.row(i)) < 0) x(3 * i) = -x(3 * i);
     if (params.sharp_normals) {

@@ -159,11 +159,10 @@ struct DenoiseResult {
   double noise_sigma = -1;   ///< the noise estimate of max_offset_noise (input length unit), else -1
   std::size_t offsets_capped = 0;  ///< offsets shortened by max_offset_noise
   int components = 0;        ///< connected components of the neighbourhood graph (orientation)
-  /// The Patches orientation's smooth patches and its ray-parity check (see PatchOrientationResult;
-  /// parity_decided_fraction -1 when the check did not run), for reports; zero for Mst.
+  /// The Patches orientation's smooth patches and its ray-parity check (PatchOrientationResult),
+  /// for reports; zero (parity.ran false) for the other orientations.
   int patches = 0;
-  double parity_decided_fraction = -1;
-  int parity_flipped_patches = 0, parity_flipped_points = 0, parity_mixed_patches = 0;
+  ParityCheckResult parity;
   int iterations = 0;        ///< L-BFGS iterations
   double objective_initial = 0;  ///< value of the chosen form of eq:denoise_init at eps=0, PCA normals
   double objective_final = 0;    ///< its value at the result

@@ -449,7 +449,8 @@ std::vector<double> agglomerative_signs(const std::vector<PatchEdge>& edges, con
 // Step 3b of orient_normals_patches (RayParityParams): flips the patches whose sampled points'
 // rays mostly say that their oriented normals S point into the surface.
 void parity_check(const Points& P, double delta, const std::vector<int>& patch, std::size_t np,
-                  const RayParityParams& pp, Points& S, PatchOrientationResult& res) {
+                  const RayParityParams& pp, Points& S, ParityCheckResult& res) {
+  res.ran = true;
   std::vector<std::vector<int>> members(np);
   for (std::size_t i = 0; i < patch.size(); ++i) members[static_cast<std::size_t>(patch[i])].push_back(static_cast<int>(i));
   std::vector<int> sample;
@@ -478,9 +479,9 @@ void parity_check(const Points& P, double delta, const std::vector<int>& patch, 
     ++decided[static_cast<std::size_t>(sample_patch[t])];
     inward[static_cast<std::size_t>(sample_patch[t])] += vote[t] < 0;
   }
-  res.parity_decided_fraction = sample.empty() ? 0.0 : static_cast<double>(total) / static_cast<double>(sample.size());
-  if (res.parity_decided_fraction < pp.min_decided_fraction) {
-    log_debug("orient_normals_patches: parity check skipped, ", res.parity_decided_fraction,
+  res.decided_fraction = sample.empty() ? 0.0 : static_cast<double>(total) / static_cast<double>(sample.size());
+  if (res.decided_fraction < pp.min_decided_fraction) {
+    log_debug("orient_normals_patches: parity check skipped, ", res.decided_fraction,
               " of the rays decided (open surface?)");
     return;
   }
@@ -494,11 +495,11 @@ void parity_check(const Points& P, double delta, const std::vector<int>& patch, 
     const int in = inward[k], out = decided[k] - inward[k];
     if (static_cast<double>(in) >= pp.majority * decided[k]) {
       flip[k] = 1;
-      ++res.parity_flipped_patches;
-      res.parity_flipped_points += static_cast<int>(members[k].size());
+      ++res.flipped_patches;
+      res.flipped_points += static_cast<int>(members[k].size());
     }
     if (static_cast<double>(std::min(in, out)) >= pp.mixed_fraction * decided[k]) {
-      ++res.parity_mixed_patches;
+      ++res.mixed_patches;
       mixed_points.insert(mixed_points.end(), members[k].begin(), members[k].end());
     }
   }
@@ -513,7 +514,7 @@ void parity_check(const Points& P, double delta, const std::vector<int>& patch, 
   for (std::size_t t = 0; t < mixed_points.size(); ++t)
     if (own[t] < 0) {
       S.row(static_cast<Eigen::Index>(mixed_points[t])) *= -1.0;
-      ++res.parity_flipped_points;
+      ++res.flipped_points;
     }
 }
 
@@ -704,11 +705,11 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
   for (std::size_t k = 0; k < np; ++k) flip[k] *= sign[k];
   for (std::size_t i = 0; i < n; ++i) S.row(static_cast<Eigen::Index>(i)) *= flip[static_cast<std::size_t>(patch[i])];
   if (params.parity.enabled && n > 6)
-    parity_check(P, delta > 0 ? delta : average_spacing(P), patch, np, params.parity, S, res);
+    parity_check(P, delta > 0 ? delta : average_spacing(P), patch, np, params.parity, S, res.parity);
   log_debug("orient_normals_patches: ", np, " patches, ", edges.size(), " patch pairs, ", res.components,
-            " components; parity: ", res.parity_decided_fraction, " of the rays decided, ",
-            res.parity_flipped_patches, " patches and ", res.parity_flipped_points, " points flipped, ",
-            res.parity_mixed_patches, " mixed patches");
+            " components; parity: ", res.parity.decided_fraction, " of the rays decided, ",
+            res.parity.flipped_patches, " patches and ", res.parity.flipped_points, " points flipped, ",
+            res.parity.mixed_patches, " mixed patches");
   // 4. The given normals follow the reference.
   orient_normals_like(S, N);
   return res;

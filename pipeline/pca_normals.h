@@ -78,10 +78,7 @@ struct PatchOrientationResult {
   int components = 0;      ///< connected components of the neighbourhood graph
   int patches = 0;         ///< smooth patches
   double noise_angle_deg = 0;  ///< median angle between the own-ball and best-ball normal lines
-  double parity_decided_fraction = 0;  ///< step 3b: fraction of the cast points whose rays decided
-  int parity_flipped_patches = 0;      ///< step 3b: patches flipped by their rays
-  int parity_flipped_points = 0;       ///< step 3b: points flipped (with their patch or alone)
-  int parity_mixed_patches = 0;        ///< step 3b: patches whose points were decided one by one
+  ParityCheckResult parity;    ///< step 3b
 };
 
 /// PCA normals: for each point the eigenvector of the smallest eigenvalue of the covariance of its

@@ -19,8 +19,9 @@ namespace rfeps::pipeline {
 /// for ray traversal (3D DDA, Amanatides and Woo).
 class DiscScene {
  public:
-  /// `P`, `N`: #P by 3 positions and unit normal lines (sign irrelevant); `radius` > 0: disc
-  /// radius. Throws InvalidInputError on a size mismatch or a radius <= 0.
+  /// `P`, `N`: #P by 3 positions and unit normal lines (sign irrelevant), kept by reference (they
+  /// must outlive the scene; their signs may change meanwhile); `radius` > 0: disc radius. Throws
+  /// InvalidInputError on a size mismatch or a radius <= 0.
   DiscScene(const Points& P, const Points& N, double radius);
 
   /// Number of surface crossings of the ray o + t d, t > 0 (d unit), beyond the ray's own sheet:
@@ -70,6 +71,15 @@ struct RayParityParams {
 /// Crossings among the hit distances t > 0 of one ray (sorted in place): a hit farther than `gap`
 /// from the previous one (the first: from t = 0) starts a new crossing.
 int count_crossings(std::vector<double>& hits, double gap);
+
+/// What the ray-parity check of orient_normals_patches did (PatchOrientationParams::parity).
+struct ParityCheckResult {
+  bool ran = false;             ///< the check was enabled (and the cloud had more than 6 points)
+  double decided_fraction = 0;  ///< fraction of the cast points whose rays decided
+  int flipped_patches = 0;      ///< patches flipped by their rays
+  int flipped_points = 0;       ///< points flipped (with their patch or alone)
+  int mixed_patches = 0;        ///< patches whose points were decided one by one
+};
 
 /// Vote of one point: +1 when the ray along +n crosses the surface an even number of times and
 /// the ray along -n an odd number (n points outward), -1 for the reverse, 0 otherwise.

@@ -129,9 +129,10 @@ TEST(RayParity, AnOpenSheetDecidesNothing) {
   const NeighbourhoodResult nbr = build_neighbourhoods(P, NeighbourhoodParams());
   Points Nc = N;
   const PatchOrientationResult r = orient_normals_patches(P, nbr.nb, Nc, PatchOrientationParams(), nbr.delta);
-  EXPECT_EQ(r.parity_decided_fraction, 0.0);
-  EXPECT_EQ(r.parity_flipped_patches, 0);
-  EXPECT_EQ(r.parity_flipped_points, 0);
+  EXPECT_TRUE(r.parity.ran);
+  EXPECT_EQ(r.parity.decided_fraction, 0.0);
+  EXPECT_EQ(r.parity.flipped_patches, 0);
+  EXPECT_EQ(r.parity.flipped_points, 0);
 }
 
 // wedge150 at 0.5% noise: its 15-degree base edges are thinner than the ball radius over ~10
@@ -166,9 +167,9 @@ TEST(RayParity, IndependentOfTheThreadCount) {
   omp_set_num_threads(2);
   const PatchOrientationResult rb = orient_normals_patches(s.cloud.P, nbr.nb, B, PatchOrientationParams(), nbr.delta);
   omp_set_num_threads(before);
-  EXPECT_GT(ra.parity_flipped_points, 0);
-  EXPECT_EQ(ra.parity_flipped_points, rb.parity_flipped_points);
-  EXPECT_EQ(ra.parity_decided_fraction, rb.parity_decided_fraction);
+  EXPECT_GT(ra.parity.flipped_points, 0);
+  EXPECT_EQ(ra.parity.flipped_points, rb.parity.flipped_points);
+  EXPECT_EQ(ra.parity.decided_fraction, rb.parity.decided_fraction);
   EXPECT_TRUE(A == B);
 }
 
