@@ -176,8 +176,8 @@ int orient_normals_mst(const Points& P, const Neighbourhoods& nb, Points& N);
 ///    or along a maximum spanning tree of |summed votes| from the largest patch of each component
 ///    (PatchPropagation); then each component is flipped as a whole when
 ///    sum_i n_i . (p_i - centroid) < 0 (outward for closed shapes);
-/// 3b. the ray-parity check (PatchOrientationParams::parity, our addition in
-///    rfeps-consolidation-9; parity.enabled false = the orientation before it): rays along +n and
+/// 3b. the ray-parity check (check_patch_signs, ray_parity.h; PatchOrientationParams::parity, our
+///    addition in rfeps-consolidation-9; parity.enabled false = the orientation before it): rays along +n and
 ///    -n from up to rays_per_patch points of each patch, against discs of all points
 ///    (ray_parity.h), say whether n points out of the closed surface, independently of the other
 ///    patches' signs. A patch flips when at least `majority` of its decided points say inward;

@@ -1,6 +1,7 @@
 #include "pipeline/ray_parity.h"
 
 #include "core/errors.h"
+#include "core/log.h"
 
 #include <algorithm>
 #include <cmath>
@@ -155,6 +156,78 @@ int parity_vote(const DiscScene& scene, const Eigen::Vector3d& p, const Eigen::V
   if (plus == 0 && minus == 1) return 1;
   if (plus == 1 && minus == 0) return -1;
   return 0;
+}
+
+ParityCheckResult check_patch_signs(const Points& P, double delta, const std::vector<int>& patch, std::size_t np,
+                                    const RayParityParams& pp, Points& S) {
+  ParityCheckResult res;
+  res.ran = true;
+  std::vector<std::vector<int>> members(np);
+  for (std::size_t i = 0; i < patch.size(); ++i) members[static_cast<std::size_t>(patch[i])].push_back(static_cast<int>(i));
+  std::vector<int> sample;
+  std::vector<int> sample_patch;
+  const auto k_max = static_cast<std::size_t>(pp.rays_per_patch);
+  for (std::size_t k = 0; k < np; ++k) {
+    const std::size_t m = members[k].size(), take = std::min(m, k_max);
+    for (std::size_t t = 0; t < take; ++t) {
+      sample.push_back(members[k][(2 * t + 1) * m / (2 * take)]);
+      sample_patch.push_back(static_cast<int>(k));
+    }
+  }
+  const DiscScene scene(P, S, pp.disc_radius * delta);
+  const double gap = pp.gap * delta;
+  std::vector<int> vote(sample.size(), 0);
+#pragma omp parallel for schedule(dynamic, 64)
+  for (std::size_t t = 0; t < sample.size(); ++t) {
+    const auto i = static_cast<Eigen::Index>(sample[t]);
+    vote[t] = parity_vote(scene, P.row(i).transpose(), S.row(i).transpose(), gap);
+  }
+  std::vector<int> decided(np, 0), inward(np, 0);
+  std::size_t total = 0;
+  for (std::size_t t = 0; t < sample.size(); ++t) {
+    if (vote[t] == 0) continue;
+    ++total;
+    ++decided[static_cast<std::size_t>(sample_patch[t])];
+    inward[static_cast<std::size_t>(sample_patch[t])] += vote[t] < 0;
+  }
+  res.decided_fraction = sample.empty() ? 0.0 : static_cast<double>(total) / static_cast<double>(sample.size());
+  if (res.decided_fraction < pp.min_decided_fraction) {
+    log_debug("orient_normals_patches: parity check skipped, ", res.decided_fraction,
+              " of the rays decided (open surface?)");
+    return res;
+  }
+  // Patches whose decided points mostly say inward flip; where the minority is at least
+  // mixed_fraction of them, the patch joins two sheets (a thin wedge or plate), and every one of
+  // its points takes the sign its own rays give (undecided points keep the patch's).
+  std::vector<char> flip(np, 0);
+  std::vector<int> mixed_points;
+  for (std::size_t k = 0; k < np; ++k) {
+    if (decided[k] < pp.min_decided) continue;
+    const int in = inward[k], out = decided[k] - inward[k];
+    if (static_cast<double>(in) >= pp.majority * decided[k]) {
+      flip[k] = 1;
+      ++res.flipped_patches;
+      res.flipped_points += static_cast<int>(members[k].size());
+    }
+    if (static_cast<double>(std::min(in, out)) >= pp.mixed_fraction * decided[k]) {
+      ++res.mixed_patches;
+      mixed_points.insert(mixed_points.end(), members[k].begin(), members[k].end());
+    }
+  }
+  for (std::size_t i = 0; i < patch.size(); ++i)
+    if (flip[static_cast<std::size_t>(patch[i])]) S.row(static_cast<Eigen::Index>(i)) *= -1.0;
+  std::vector<int> own(mixed_points.size(), 0);
+#pragma omp parallel for schedule(dynamic, 64)
+  for (std::size_t t = 0; t < mixed_points.size(); ++t) {
+    const auto i = static_cast<Eigen::Index>(mixed_points[t]);
+    own[t] = parity_vote(scene, P.row(i).transpose(), S.row(i).transpose(), gap);
+  }
+  for (std::size_t t = 0; t < mixed_points.size(); ++t)
+    if (own[t] < 0) {
+      S.row(static_cast<Eigen::Index>(mixed_points[t])) *= -1.0;
+      ++res.flipped_points;
+    }
+  return res;
 }
 
 }  // namespace rfeps::pipeline

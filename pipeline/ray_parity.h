@@ -81,6 +81,15 @@ struct ParityCheckResult {
   int mixed_patches = 0;        ///< patches whose points were decided one by one
 };
 
+/// Step 3b of orient_normals_patches: `P` #P by 3 positions, `S` their oriented normals (signs
+/// changed in place), `patch` the smooth patch of each point (0..np-1), `delta` the spacing that
+/// scales the discs and the gap. Rays from up to rays_per_patch points of each patch; a patch
+/// flips when at least `majority` of its decided points (at least min_decided) say inward, and
+/// the points of a patch whose decided points split (minority >= mixed_fraction) take the sign
+/// of their own rays. Nothing changes when under min_decided_fraction of the cast points decide.
+ParityCheckResult check_patch_signs(const Points& P, double delta, const std::vector<int>& patch, std::size_t np,
+                                    const RayParityParams& pp, Points& S);
+
 /// Vote of one point: +1 when the ray along +n crosses the surface an even number of times and
 /// the ray along -n an odd number (n points outward), -1 for the reverse, 0 otherwise.
 int parity_vote(const DiscScene& scene, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double gap);
