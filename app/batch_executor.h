@@ -47,7 +47,9 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// gaps between edge points (edge_points.fill_gap_length 10, fill_spacing 1.4).
 /// 9: step 1's Patches orientation checks the patch signs by ray parity
 /// (denoise.patch_orientation.parity, pipeline/ray_parity.h).
-inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-9";
+/// 10: ... and signs the points of thin sheets, which the rays cannot decide, by their side of the
+/// local mid-surface (parity.thin_sheets, pipeline/ray_parity.h).
+inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-10";
 /// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
 /// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of
 /// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before.

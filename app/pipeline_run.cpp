@@ -35,7 +35,9 @@ json orientation_stats(const pipeline::ConsolidationResult& r) {
     o["parity"] = {{"decided_fraction", r.parity.decided_fraction},
                    {"flipped_patches", r.parity.flipped_patches},
                    {"flipped_points", r.parity.flipped_points},
-                   {"mixed_patches", r.parity.mixed_patches}};
+                   {"mixed_patches", r.parity.mixed_patches},
+                   {"thin_points", r.parity.thin_points},
+                   {"thin_flipped", r.parity.thin_flipped}};
   return o;
 }
 

@@ -90,6 +90,13 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
         q.number("mixed_fraction", pp.mixed_fraction);
         q.integer("min_decided", pp.min_decided);
         q.number("min_decided_fraction", pp.min_decided_fraction);
+        q.boolean("thin_sheets", pp.thin_sheets);
+        q.number("thin_angle_deg", pp.thin_angle_deg);
+        q.number("thin_spread_ratio", pp.thin_spread_ratio);
+        q.number("thin_min_excess", pp.thin_min_excess);
+        q.integer("thin_smoothing_passes", pp.thin_smoothing_passes);
+        q.number("thin_radius", pp.thin_radius);
+        q.number("thin_separation", pp.thin_separation);
       });
     });
     s.boolean("sharp_normals", p.denoise.sharp_normals);

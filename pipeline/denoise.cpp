@@ -272,7 +272,7 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
     // replace them with sharp_normals. The offsets follow their normal's sign.
     const Points decoded = res.N;
     PatchOrientationResult po =
-        orient_normals_patches(res.P, orientation_nb ? *orientation_nb : nb, res.N, params.patch_orientation, delta);
+        orient_normals_patches(res.P, orientation_nb ? *orientation_nb : nb, res.N, params.patch_orientation, delta, &P);
     res.components = po.components;
     res.patches = po.patches;
     res.parity = po.parity;

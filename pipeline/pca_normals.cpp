@@ -449,11 +449,13 @@ std::vector<double> agglomerative_signs(const std::vector<PatchEdge>& edges, con
 }  // namespace
 
 PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourhoods& nb, Points& N,
-                                              const PatchOrientationParams& params, double delta) {
+                                              const PatchOrientationParams& params, double delta, const Points* input) {
   params.validate();
   const std::size_t n = nb.size();
   if (static_cast<std::size_t>(N.rows()) != n || static_cast<std::size_t>(P.rows()) != n)
     throw InvalidInputError("orient_normals_patches: P, N and the neighbourhoods differ in size");
+  if (input && input->rows() != P.rows())
+    throw InvalidInputError("orient_normals_patches: the input positions differ in size from P");
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
   const double cos_smooth = std::cos(params.smooth_angle_deg * kDeg);
   const double cos_patch = std::cos(params.patch_angle_deg * kDeg);
@@ -632,12 +634,15 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
   res.components = static_cast<int>(components.size());
   for (std::size_t k = 0; k < np; ++k) flip[k] *= sign[k];
   for (std::size_t i = 0; i < n; ++i) S.row(static_cast<Eigen::Index>(i)) *= flip[static_cast<std::size_t>(patch[i])];
-  if (params.parity.enabled && n > 6)
-    res.parity = check_patch_signs(P, delta > 0 ? delta : average_spacing(P), patch, np, params.parity, S);
+  if (params.parity.enabled && n > 6) {
+    const ThinSheetInput thin{nb, input ? *input : P};
+    res.parity = check_patch_signs(P, delta > 0 ? delta : average_spacing(P), patch, np, params.parity, S, &thin);
+  }
   log_debug("orient_normals_patches: ", np, " patches, ", edges.size(), " patch pairs, ", res.components,
             " components; parity: ", res.parity.decided_fraction, " of the rays decided, ",
             res.parity.flipped_patches, " patches and ", res.parity.flipped_points, " points flipped, ",
-            res.parity.mixed_patches, " mixed patches");
+            res.parity.mixed_patches, " mixed patches, ", res.parity.thin_points, " thin-sheet points (",
+            res.parity.thin_flipped, " flipped)");
   // 4. The given normals follow the reference.
   orient_normals_like(S, N);
   return res;

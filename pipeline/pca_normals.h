@@ -194,11 +194,21 @@ int orient_normals_mst(const Points& P, const Neighbourhoods& nb, Points& N);
 ///    within 0.0001 (clean wedge30 0.0020 -> 0.0019). What is left lies where step 1 pulled the two sheets of a thin wedge within a gap
 ///    of each other (their denoised points' offsets across the sheets are then smaller than along
 ///    one sheet), which no ray can tell apart;
+/// 3c. thin sheets (RayParityParams::thin_sheets, our addition in rfeps-consolidation-10; false =
+///    rfeps-consolidation-9): there, a point whose rays cross nothing either way, whose input
+///    neighbours spread about the mid-surface more than the cloud's do and which has two sheets
+///    within 8 delta takes the side of the local mid-surface its input position (`input`, before
+///    the denoising) lies on. Two noisy sheets a thickness t apart with noise sigma: a point is
+///    nearer the sheet it came from with probability Phi(t / (2 sigma)), and the nearest face is
+///    the most probable source, so the side of the mid-surface is the best sign the positions
+///    give. Conditions and figures at RayParityParams::thin_sheets;
 /// 4. each row of N is flipped to agree with its reference normal.
 /// `delta`: the spacing that scales the parity check's discs and gap (0: average_spacing(P)).
-/// Throws InvalidInputError on invalid parameters or when P, N and nb differ in size.
+/// `input`: #P by 3 positions before the denoising, for 3c (null: P).
+/// Throws InvalidInputError on invalid parameters or when P, N, nb (or input) differ in size.
 PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourhoods& nb, Points& N,
-                                              const PatchOrientationParams& params = {}, double delta = 0);
+                                              const PatchOrientationParams& params = {}, double delta = 0,
+                                              const Points* input = nullptr);
 
 /// Flips rows of `N` whose dot product with the matching row of `reference` is negative.
 /// Throws InvalidInputError when the sizes differ.

@@ -14,6 +14,105 @@ namespace {
 constexpr std::int64_t kMaxCells = std::int64_t(1) << 23;
 }  // namespace
 
+// Step 3c (RayParityParams::thin_sheets).
+static void thin_sheet_signs(const DiscScene& scene, const Points& P, double delta, const RayParityParams& pp,
+                             const ThinSheetInput& thin, Points& S, ParityCheckResult& res) {
+  const Neighbourhoods& nb = thin.nb;
+  const Points& Q = thin.input;
+  const auto n = static_cast<std::size_t>(P.rows());
+  if (n == 0) return;
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  const double cos_thin = std::cos(pp.thin_angle_deg * kDeg);
+  // Per point: its side of the local mid-surface, m = (q_i - c_i) . n_i, and the spread v of the
+  // input positions about that surface (their normal lines within thin_angle_deg of n_i). Only
+  // |n_j . n_i| is read, so no sign set here feeds back.
+  std::vector<double> side(n, 0.0), spread(n, 0.0);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d ni = S.row(static_cast<Eigen::Index>(i)).transpose();
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    int k = 0;
+    for (const int* j = nb.begin(i); j != nb.end(i); ++j)
+      if (static_cast<std::size_t>(*j) != i && std::abs(S.row(*j).dot(ni)) >= cos_thin) {
+        c += P.row(*j).transpose();
+        ++k;
+      }
+    if (k == 0) continue;
+    c /= static_cast<double>(k);
+    side[i] = (Q.row(static_cast<Eigen::Index>(i)).transpose() - c).dot(ni);
+    double v = side[i] * side[i];
+    for (const int* j = nb.begin(i); j != nb.end(i); ++j)
+      if (static_cast<std::size_t>(*j) != i && std::abs(S.row(*j).dot(ni)) >= cos_thin) {
+        const double r = (Q.row(*j).transpose() - c).dot(ni);
+        v += r * r;
+      }
+    spread[i] = v / static_cast<double>(k + 1);
+  }
+  for (int pass = 0; pass < pp.thin_smoothing_passes; ++pass) {
+    std::vector<double> next(n, 0.0);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      double sum = 0;
+      for (const int* j = nb.begin(i); j != nb.end(i); ++j) sum += spread[static_cast<std::size_t>(*j)];
+      next[i] = nb.count(i) ? sum / static_cast<double>(nb.count(i)) : spread[i];
+    }
+    spread.swap(next);
+  }
+  std::vector<double> sorted(spread);
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(n / 2), sorted.end());
+  const double threshold =
+      pp.thin_spread_ratio * sorted[n / 2] + (pp.thin_min_excess * delta) * (pp.thin_min_excess * delta);
+  std::vector<int> candidates;
+  for (std::size_t i = 0; i < n; ++i)
+    if (spread[i] > threshold) candidates.push_back(static_cast<int>(i));
+  const double gap = pp.gap * delta;
+  std::vector<char> thin_point(candidates.size(), 0);
+#pragma omp parallel for schedule(dynamic, 64)
+  for (std::size_t t = 0; t < candidates.size(); ++t) {
+    const auto i = static_cast<Eigen::Index>(candidates[t]);
+    const Eigen::Vector3d p = P.row(i).transpose(), d = S.row(i).transpose();
+    thin_point[t] = scene.crossings(p, d, gap) == 0 && scene.crossings(p, -d, gap) == 0;
+  }
+  // Two sheets nearby: within thin_radius delta, the denoised points whose normal lines are
+  // within thin_angle_deg of n_i spread along n_i over more than thin_separation delta (the
+  // sheets of the crease where step 1 left them apart); one sheet (an open face) does not.
+  {
+    const KdTree tree(P);
+#pragma omp parallel
+    {
+      std::vector<int> idx;
+      std::vector<double> d2, off;
+#pragma omp for schedule(dynamic, 32)
+      for (std::size_t t = 0; t < candidates.size(); ++t) {
+        if (!thin_point[t]) continue;
+        const auto i = static_cast<Eigen::Index>(candidates[t]);
+        const Eigen::Vector3d p = P.row(i).transpose(), ni = S.row(i).transpose();
+        tree.radius(p, pp.thin_radius * delta, idx, d2);
+        off.clear();
+        for (int j : idx)
+          if (std::abs(S.row(j).dot(ni)) >= cos_thin) off.push_back((P.row(j).transpose() - p).dot(ni));
+        if (off.size() < 10) {
+          thin_point[t] = 0;
+          continue;
+        }
+        std::sort(off.begin(), off.end());
+        const double lo = off[off.size() / 10], hi = off[off.size() - 1 - off.size() / 10];
+        thin_point[t] = hi - lo >= pp.thin_separation * delta;
+      }
+    }
+  }
+  for (std::size_t t = 0; t < candidates.size(); ++t) {
+    if (!thin_point[t]) continue;
+    const auto i = static_cast<std::size_t>(candidates[t]);
+    ++res.thin_points;
+    if (side[i] < 0) {
+      S.row(static_cast<Eigen::Index>(i)) *= -1.0;
+      ++res.thin_flipped;
+      ++res.flipped_points;
+    }
+  }
+}
+
 DiscScene::DiscScene(const Points& P, const Points& N, double radius) : P_(P), N_(N), radius_(radius) {
   if (P.rows() != N.rows())
     throw InvalidInputError("DiscScene: " + std::to_string(P.rows()) + " points but " + std::to_string(N.rows()) +
@@ -149,6 +248,17 @@ void RayParityParams::validate() const {
   if (!(min_decided_fraction >= 0 && min_decided_fraction <= 1))
     throw InvalidInputError("orientation parity: min_decided_fraction must be in [0, 1], got " +
                             std::to_string(min_decided_fraction));
+  if (!(thin_angle_deg > 0 && thin_angle_deg < 90))
+    throw InvalidInputError("orientation parity: thin_angle_deg must be in (0, 90), got " +
+                            std::to_string(thin_angle_deg));
+  if (!(thin_spread_ratio >= 1) || !std::isfinite(thin_spread_ratio) || !(thin_min_excess >= 0) ||
+      !std::isfinite(thin_min_excess) || thin_smoothing_passes < 0 || !(thin_radius > 0) ||
+      !std::isfinite(thin_radius) || !(thin_separation >= 0) || !std::isfinite(thin_separation))
+    throw InvalidInputError("orientation parity: thin_spread_ratio must be finite and >= 1, thin_min_excess and "
+                            "thin_separation finite and >= 0, thin_radius finite and > 0 and thin_smoothing_passes "
+                            ">= 0, got " + std::to_string(thin_spread_ratio) + ", " + std::to_string(thin_min_excess) +
+                            ", " + std::to_string(thin_separation) + ", " + std::to_string(thin_radius) + " and " +
+                            std::to_string(thin_smoothing_passes));
 }
 
 int parity_vote(const DiscScene& scene, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double gap) {
@@ -159,7 +269,9 @@ int parity_vote(const DiscScene& scene, const Eigen::Vector3d& p, const Eigen::V
 }
 
 ParityCheckResult check_patch_signs(const Points& P, double delta, const std::vector<int>& patch, std::size_t np,
-                                    const RayParityParams& pp, Points& S) {
+                                    const RayParityParams& pp, Points& S, const ThinSheetInput* thin) {
+  if (thin && (thin->nb.size() != static_cast<std::size_t>(P.rows()) || thin->input.rows() != P.rows()))
+    throw InvalidInputError("check_patch_signs: the thin-sheet neighbourhoods and input positions differ in size from P");
   ParityCheckResult res;
   res.ran = true;
   std::vector<std::vector<int>> members(np);
@@ -227,6 +339,7 @@ ParityCheckResult check_patch_signs(const Points& P, double delta, const std::ve
       S.row(static_cast<Eigen::Index>(mixed_points[t])) *= -1.0;
       ++res.flipped_points;
     }
+  if (thin && pp.thin_sheets) thin_sheet_signs(scene, P, delta, pp, *thin, S, res);
   return res;
 }
 

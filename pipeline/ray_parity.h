@@ -8,6 +8,7 @@
 /// than `gap` to the previous one belong to the same crossing (a sheet is many overlapping
 /// noisy discs), and the hits chained to the ray's origin are its own sheet.
 
+#include "core/knn.h"
 #include "core/types.h"
 
 #include <cstdint>
@@ -63,8 +64,49 @@ struct RayParityParams {
   /// The check is skipped when fewer than this fraction of all cast points are decided (an open
   /// surface: rays escape through its holes).
   double min_decided_fraction = 0.5;
+  /// Thin sheets (step 3c, our addition in rfeps-consolidation-10; false = rfeps-consolidation-9).
+  /// Where step 1 pulled the two sheets of a thin crease together (near a 15- or 30-degree edge
+  /// at 0.5% noise), a point's rays cross nothing either way, its own sheet group spanning the
+  /// whole solid, and 3b keeps its patch's sign, wrong for one of the sheets. Such a point takes
+  /// the side of the local mid-surface its input position lies on: n flips when
+  /// (q_i - c_i) . n < 0, q_i the input position, c_i the mean of the denoised neighbours whose
+  /// normal lines are within thin_angle_deg of n. With noise sigma and sheets t apart, a point is
+  /// nearer its own sheet with probability Phi(t / 2 sigma); the nearest face being the most
+  /// probable source, this is the best sign the positions give. Rays escape both ways from an
+  /// open face too (an open box, a scan's hole), where the side is noise, so a point is signed
+  /// only when also (a) its input neighbours spread about the mid-surface more than the cloud's
+  /// do: v > thin_spread_ratio * median(v) + (thin_min_excess delta)^2, v the mean squared
+  /// offset, smoothed thin_smoothing_passes times over the neighbourhoods; and (b) two sheets lie
+  /// nearby: within thin_radius delta, the denoised points whose normal lines are within
+  /// thin_angle_deg of n spread along n over at least thin_separation delta (10th to 90th
+  /// percentile; the sheets beyond the collapsed band, where step 1 left them apart).
+  /// Measured (consolidation_figures, 50K, seed 7; step-1 clear flips beyond 2 delta from the GT
+  /// curves at 0.25 / 0.5 / 1% noise), off -> on: wedge30 0.0026 / 0.0088 / 0.0598 -> 0.0013 /
+  /// 0.0038 / 0.0551, wedge120 0.0077 / 0.0272 / 0.0370 -> 0.0044 / 0.0100 / 0.0332, wedge150
+  /// 0.0689 / 0.1152 / 0.2062 -> 0.0445 / 0.0800 / 0.1618; the floor of any method (the nearest GT
+  /// face opposing the source face) wedge30 0.0007 / 0.0032 / 0.0091, wedge120 0.0018 / 0.0081 /
+  /// 0.0259, wedge150 0.0103 / 0.0288 / 0.0704. The cost, on open boxes (open:cube): 0.0000 /
+  /// 0.0001 / 0.0009 -> 0.0001 / 0.0002 / 0.0015; without (b) 0.0066 / 0.0055 / 0.0115. A larger
+  /// thin_radius (12) helps wedge150 at 0.5% (0.061) and costs open boxes more (open:block at 1%
+  /// 0.0042 -> 0.0053 vs 0.0069 at thin_separation 1). Needs the neighbourhoods and the input
+  /// positions (ThinSheetInput); without them it does nothing.
+  bool thin_sheets = true;
+  /// Neighbours whose normal lines differ from the point's by more than this (degrees) are not
+  /// part of its mid-surface (those of the other face at a 90-degree edge).
+  double thin_angle_deg = 40.0;
+  /// (a): spread ratio to the median, ...
+  double thin_spread_ratio = 1.3;
+  /// ... plus this excess, in units of delta (for clean clouds, whose median spread is 0) ...
+  double thin_min_excess = 0.1;
+  /// ... after this many smoothing passes (a single ball's spread is noisy).
+  int thin_smoothing_passes = 2;
+  /// (b): ball radius and least spread of the sheets nearby, in units of delta.
+  double thin_radius = 8.0;
+  double thin_separation = 1.5;
   /// Throws InvalidInputError unless disc_radius > 0, gap > 0, rays_per_patch >= 1,
-  /// 0.5 < majority <= 1, 0 < mixed_fraction <= 0.5, min_decided >= 1 and 0 <= min_decided_fraction <= 1.
+  /// 0.5 < majority <= 1, 0 < mixed_fraction <= 0.5, min_decided >= 1, 0 <= min_decided_fraction <= 1,
+  /// 0 < thin_angle_deg < 90, thin_spread_ratio >= 1, thin_min_excess >= 0, thin_smoothing_passes >= 0,
+/// thin_radius > 0 and thin_separation >= 0.
   void validate() const;
 };
 
@@ -79,6 +121,15 @@ struct ParityCheckResult {
   int flipped_patches = 0;      ///< patches flipped by their rays
   int flipped_points = 0;       ///< points flipped (with their patch or alone)
   int mixed_patches = 0;        ///< patches whose points were decided one by one
+  int thin_points = 0;          ///< points signed by their side of the mid-surface (step 3c)
+  int thin_flipped = 0;         ///< ... of which were flipped
+};
+
+/// What step 3c needs: the neighbourhoods of the positions the rays start from and the input
+/// positions before the denoising (rows matching).
+struct ThinSheetInput {
+  const Neighbourhoods& nb;
+  const Points& input;
 };
 
 /// Step 3b of orient_normals_patches: `P` #P by 3 positions, `S` their oriented normals (signs
@@ -87,8 +138,10 @@ struct ParityCheckResult {
 /// flips when at least `majority` of its decided points (at least min_decided) say inward, and
 /// the points of a patch whose decided points split (minority >= mixed_fraction) take the sign
 /// of their own rays. Nothing changes when under min_decided_fraction of the cast points decide.
+/// With `thin` (and pp.thin_sheets), step 3c then signs the points of thin sheets
+/// (RayParityParams::thin_sheets).
 ParityCheckResult check_patch_signs(const Points& P, double delta, const std::vector<int>& patch, std::size_t np,
-                                    const RayParityParams& pp, Points& S);
+                                    const RayParityParams& pp, Points& S, const ThinSheetInput* thin = nullptr);
 
 /// Vote of one point: +1 when the ray along +n crosses the surface an even number of times and
 /// the ray along -n an odd number (n points outward), -1 for the reverse, 0 otherwise.

@@ -17,6 +17,7 @@
 #include "tests/pipeline/analytic_shapes.h"
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,11 @@ struct OrientationBreakdown {
   std::size_t flip_outside = 0;     // flips farther than `band` from the GT feature curves
   std::size_t outside = 0;          // points farther than `band` from the GT feature curves
   std::size_t inward = 0;           // flips no GT face within `band` supports
+  // Oracle floor of flip_outside: points farther than `band` from the GT curves whose nearest GT
+  // face has a normal n_f with n_f . g < -0.5. Under isotropic Gaussian noise of equal density on
+  // both sheets the nearest face is the most probable source face of a position, so no normal
+  // computed from the positions alone can have fewer sampled-from-face flips than this on average.
+  std::size_t oracle_flip_outside = 0;
   // Flips by distance to the GT curves in units of delta: [0,1), [1,2), [2,4), [4,8), >= 8.
   std::array<std::size_t, 5> flip_by_distance{};
   double agree_fraction() const { return points ? double(agree) / double(points) : 0.0; }
@@ -50,6 +56,7 @@ struct OrientationBreakdown {
   double ambiguous_fraction() const { return points ? double(ambiguous) / double(points) : 0.0; }
   double flip_outside_fraction() const { return outside ? double(flip_outside) / double(outside) : 0.0; }
   double inward_fraction() const { return points ? double(inward) / double(points) : 0.0; }
+  double oracle_flip_outside_fraction() const { return outside ? double(oracle_flip_outside) / double(outside) : 0.0; }
 };
 
 // `P`: #P by 3 positions the distances are measured from (the input samples), `N`: #P by 3
@@ -71,6 +78,18 @@ inline OrientationBreakdown orientation_breakdown(const AnalyticShape& s, const 
     const double de = distance_to_edges(s, p);
     const bool out = de > band;
     b.outside += out;
+    if (out) {
+      double best = std::numeric_limits<double>::infinity();
+      std::size_t nearest = 0;
+      for (Eigen::Index f = 0; f < s.mesh.F.rows(); ++f) {
+        const Eigen::Vector3d a = s.mesh.V.row(s.mesh.F(f, 0)).transpose(),
+                              bb = s.mesh.V.row(s.mesh.F(f, 1)).transpose(),
+                              c = s.mesh.V.row(s.mesh.F(f, 2)).transpose();
+        const double d2 = (closest_on_triangle(p, a, bb, c) - p).squaredNorm();
+        if (d2 < best) best = d2, nearest = static_cast<std::size_t>(f);
+      }
+      b.oracle_flip_outside += fn[nearest].dot(G.row(i).transpose()) < -0.5;
+    }
     if (dot > 0) {
       ++b.agree;
       continue;

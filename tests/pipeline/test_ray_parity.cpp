@@ -1,6 +1,7 @@
 // Ray parity against point discs (pipeline/ray_parity.h), step 3b of the Patches orientation:
 // the grid traversal against a brute-force count, exact counts on a closed cube, an open sheet
-// that decides nothing, the thin wedge whose inverted sheets it repairs, and the parameter checks.
+// that decides nothing, the thin wedge whose inverted sheets it repairs; step 3c's thin sheets
+// against the oracle floor and on an open box; the parameter checks.
 #include "core/errors.h"
 #include "pipeline/denoise.h"
 #include "pipeline/neighbourhood.h"
@@ -146,12 +147,77 @@ TEST(RayParity, RepairsTheInvertedSheetsOfAThinWedge) {
   for (int on = 0; on < 2; ++on) {
     DenoiseParams dp;
     dp.patch_orientation.parity.enabled = on == 1;
+    dp.patch_orientation.parity.thin_sheets = false;  // step 3b alone (with 3c: 0.030)
     const DenoiseResult d = denoise(s.cloud.P, nbr, dp);
     inward[on] = test::orientation_breakdown(s.shape, s.cloud.P, d.N, s.cloud.N, nbr.delta).inward_fraction();
   }
   std::printf("wedge150 20K 0.5%%: inward fraction parity off %.4f, on %.4f\n", inward[0], inward[1]);
   EXPECT_GT(inward[0], 0.1);
   EXPECT_LT(inward[1], 0.5 * inward[0]);
+}
+
+// Step 3c: where step 1 pulled the two sheets of a 30-degree crease together the rays decide
+// nothing, and the side of the local mid-surface is the best sign the positions give. The floor
+// of any method is the fraction of points nearer a GT face that opposes their own
+// (oracle_flip_outside). Measured (20K, seed 7, 0.5%, clear flips beyond 2 delta, off -> on):
+// wedge120 0.0229 -> 0.0062 (floor 0.0045), wedge150 0.1570 -> 0.1057 (floor 0.0241); asserted:
+// off above twice the floor, on under 0.7 times off.
+TEST(RayParity, ThinSheetsTakeTheirSideOfTheMidSurface) {
+  for (const char* shape : {"wedge120", "wedge150"}) {
+    const test::SampledShape s = test::sample(test::builtin_shape(shape), 20000, 0.005, 7);
+    const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+    test::OrientationBreakdown b[2];
+    int thin_points = 0;
+    for (int on = 0; on < 2; ++on) {
+      DenoiseParams dp;
+      dp.patch_orientation.parity.thin_sheets = on == 1;
+      const DenoiseResult d = denoise(s.cloud.P, nbr, dp);
+      b[on] = test::orientation_breakdown(s.shape, s.cloud.P, d.N, s.cloud.N, nbr.delta);
+      if (on) thin_points = d.parity.thin_points;
+      else EXPECT_EQ(d.parity.thin_points, 0);
+    }
+    const double floor = b[0].oracle_flip_outside_fraction();
+    std::printf("%s 20K 0.5%%: flips beyond 2 delta, thin sheets off %.4f, on %.4f (%d thin points); floor %.4f\n",
+                shape, b[0].flip_outside_fraction(), b[1].flip_outside_fraction(), thin_points, floor);
+    EXPECT_GT(floor, 0.0);
+    EXPECT_GT(thin_points, 100) << shape;
+    EXPECT_GT(b[0].flip_outside_fraction(), 2.0 * floor) << shape;
+    EXPECT_LT(b[1].flip_outside_fraction(), 0.7 * b[0].flip_outside_fraction()) << shape;
+  }
+}
+
+// A whole face of an open box has rays that escape both ways too, but one sheet: its points keep
+// their (right) signs. Measured (20K, seed 7, 0.5%, clear flips beyond 2 delta): off 0.0000,
+// on 0.0005, without condition (b) 0.0079.
+TEST(RayParity, ThinSheetsLeaveTheFloorOfAnOpenBoxAlone) {
+  test::SampledShape s = test::sample(test::builtin_shape("cube"), 20000, 0.005, 7);
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < s.cloud.P.rows(); ++i)
+    if (s.cloud.N(i, 2) < 0.9) keep.push_back(i);  // no lid
+  Points P(static_cast<Eigen::Index>(keep.size()), 3), G(static_cast<Eigen::Index>(keep.size()), 3);
+  for (std::size_t k = 0; k < keep.size(); ++k) {
+    P.row(static_cast<Eigen::Index>(k)) = s.cloud.P.row(keep[k]);
+    G.row(static_cast<Eigen::Index>(k)) = s.cloud.N.row(keep[k]);
+  }
+  const NeighbourhoodResult nbr = build_neighbourhoods(P, NeighbourhoodParams());
+  double flips[2];
+  for (int on = 0; on < 2; ++on) {
+    DenoiseParams dp;
+    dp.patch_orientation.parity.thin_sheets = on == 1;
+    const DenoiseResult d = denoise(P, nbr, dp);
+    EXPECT_TRUE(d.parity.ran);
+    flips[on] = test::orientation_breakdown(s.shape, P, d.N, G, nbr.delta).flip_outside_fraction();
+  }
+  // Without condition (b) (thin_separation 0) the floor's noisy side signs half of its points
+  // wrong wherever (a) lets them through.
+  DenoiseParams dp;
+  dp.patch_orientation.parity.thin_separation = 0;
+  const DenoiseResult d = denoise(P, nbr, dp);
+  const double unguarded = test::orientation_breakdown(s.shape, P, d.N, G, nbr.delta).flip_outside_fraction();
+  std::printf("open box 20K 0.5%%: flips beyond 2 delta, thin sheets off %.4f, on %.4f, without (b) %.4f\n", flips[0],
+              flips[1], unguarded);
+  EXPECT_LE(flips[1], flips[0] + 0.001);
+  EXPECT_GT(unguarded, flips[1] + 0.002);
 }
 
 // The votes are per ray and the flips applied in index order: the same signs on 1 and 2 threads,
@@ -170,6 +236,9 @@ TEST(RayParity, IndependentOfTheThreadCount) {
   EXPECT_GT(ra.parity.flipped_points, 0);
   EXPECT_EQ(ra.parity.flipped_points, rb.parity.flipped_points);
   EXPECT_EQ(ra.parity.decided_fraction, rb.parity.decided_fraction);
+  EXPECT_GT(ra.parity.thin_points, 0);
+  EXPECT_EQ(ra.parity.thin_points, rb.parity.thin_points);
+  EXPECT_EQ(ra.parity.thin_flipped, rb.parity.thin_flipped);
   EXPECT_TRUE(A == B);
 }
 
@@ -195,10 +264,29 @@ TEST(RayParity, ParametersAndSizesAreChecked) {
   bad([](RayParityParams& p) { p.mixed_fraction = 0.6; });
   bad([](RayParityParams& p) { p.min_decided_fraction = -0.1; });
   bad([](RayParityParams& p) { p.min_decided_fraction = 1.5; });
+  bad([](RayParityParams& p) { p.thin_angle_deg = 0; });
+  bad([](RayParityParams& p) { p.thin_angle_deg = 90; });
+  bad([](RayParityParams& p) { p.thin_spread_ratio = 0.9; });
+  bad([](RayParityParams& p) { p.thin_spread_ratio = std::nan(""); });
+  bad([](RayParityParams& p) { p.thin_min_excess = -0.1; });
+  bad([](RayParityParams& p) { p.thin_smoothing_passes = -1; });
+  bad([](RayParityParams& p) { p.thin_radius = 0; });
+  bad([](RayParityParams& p) { p.thin_radius = std::numeric_limits<double>::infinity(); });
+  bad([](RayParityParams& p) { p.thin_separation = -1; });
   const Points P = Points::Zero(4, 3), N3 = Points::Zero(3, 3), N4 = Points::Zero(4, 3);
   EXPECT_THROW(DiscScene(P, N3, 0.1), InvalidInputError);
   EXPECT_THROW(DiscScene(P, N4, 0.0), InvalidInputError);
   EXPECT_THROW(DiscScene(P, N4, -1.0), InvalidInputError);
+  // Step 3c's neighbourhoods and input positions must match P.
+  const test::SampledShape s = test::sample(test::builtin_shape("cube"), 500, 0.0, 7);
+  const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  Points Nc = pca_normals(s.cloud.P, nbr.nb);
+  const Points short_input = s.cloud.P.topRows(499);
+  EXPECT_THROW(orient_normals_patches(s.cloud.P, nbr.nb, Nc, PatchOrientationParams(), nbr.delta, &short_input),
+               InvalidInputError);
+  const ThinSheetInput bad_thin{nbr.nb, short_input};
+  std::vector<int> patch(500, 0);
+  EXPECT_THROW(check_patch_signs(s.cloud.P, nbr.delta, patch, 1, RayParityParams(), Nc, &bad_thin), InvalidInputError);
 }
 
 }  // namespace
