@@ -159,6 +159,7 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
     s.number("fill_angle_deg", p.edge_points.fill_angle_deg);
     s.number("fill_residual_factor", p.edge_points.fill_residual_factor);
     s.number("fill_residual_floor", p.edge_points.fill_residual_floor);
+    s.number("fill_junction_lateral", p.edge_points.fill_junction_lateral);
   });
   section(r, "perturbation", [&](IO& s) {
     s.enumeration("stage", p.perturbation.stage, kStage);

@@ -29,6 +29,8 @@ void EdgePointsParams::validate() const {
     throw InvalidInputError("edge_points.fill_residual_factor must be finite and >= 0 (0 = trust every edge point)");
   if (!(fill_residual_floor >= 0) || !std::isfinite(fill_residual_floor))
     throw InvalidInputError("edge_points.fill_residual_floor must be finite and >= 0 (units of delta)");
+  if (!(fill_junction_lateral >= 0) || !std::isfinite(fill_junction_lateral))
+    throw InvalidInputError("edge_points.fill_junction_lateral must be finite and >= 0 (units of delta; 0 = off)");
 }
 
 namespace {
@@ -206,6 +208,7 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
   // 2. Nearest linked edge point ahead and behind each line point.
   const KdTree etree(ep.P);
   const double L = params.fill_gap_length * delta, lateral = delta;
+  const double junction_lateral = params.fill_junction_lateral > 0 ? params.fill_junction_lateral * delta : -1.0;
   const double cos_a = std::cos(params.fill_angle_deg * 3.14159265358979323846 / 180.0);
   std::vector<std::pair<int, int>> link(2 * static_cast<std::size_t>(m), {-1, -1});
 #pragma omp parallel
@@ -215,12 +218,14 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
 #pragma omp for schedule(static)
     for (Eigen::Index t = 0; t < m; ++t) {
       const auto ut = static_cast<std::size_t>(t);
-      if (!line[ut] || !trusted[ut]) continue;
+      // An untrusted line point may only end the stretch up to a corner point on its line
+      // (fill_junction_lateral): the corner's side of the bracket carries no offset to copy.
+      if (!line[ut] || (!trusted[ut] && !(junction_lateral > 0))) continue;
       const Eigen::Vector3d zt = ep.P.row(t).transpose();
       const Eigen::Vector3d& dt = dir[ut];
       etree.radius(zt, L, idx, d2);
       int best[2] = {-1, -1};
-      double best_d[2] = {0, 0};
+      double best_d[2] = {0, 0}, best_off[2] = {0, 0};
       for (std::size_t q = 0; q < idx.size(); ++q) {
         const int f = idx[q];
         const auto uf = static_cast<std::size_t>(f);
@@ -231,17 +236,23 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
         const double along = s.dot(dt);
         if (std::abs(along) < cos_a * D) continue;
         // A point without a line direction (a corner, where three faces pull it) or an untrusted one
-        // is a possible end.
-        if (line[uf] && trusted[uf] && (std::abs(s.dot(dir[uf])) < cos_a * D || std::abs(dt.dot(dir[uf])) < cos_a)) continue;
-        if ((s - along * dt).norm() > lateral) continue;
+        // is a possible end; so is a trusted point of another line that lies on this one (a
+        // junction, fill_junction_lateral).
+        const double off_line = (s - along * dt).norm();
+        if (line[uf] && trusted[uf] && (std::abs(s.dot(dir[uf])) < cos_a * D || std::abs(dt.dot(dir[uf])) < cos_a) &&
+            !(off_line <= junction_lateral))
+          continue;
+        if (off_line > lateral) continue;
         const int side = along > 0 ? 0 : 1;
         if (best[side] < 0 || D < best_d[side]) {  // idx is sorted by distance: first wins ties
           best[side] = f;
           best_d[side] = D;
+          best_off[side] = off_line;
         }
       }
       for (int side = 0; side < 2; ++side)
-        if (best[side] >= 0 && best_d[side] > 2 * params.fill_spacing * delta)
+        if (best[side] >= 0 && best_d[side] > 2 * params.fill_spacing * delta &&
+            (trusted[ut] || (!line[static_cast<std::size_t>(best[side])] && best_off[side] <= junction_lateral)))
           link[2 * ut + static_cast<std::size_t>(side)] = {std::min<int>(static_cast<int>(t), best[side]),
                                                            std::max<int>(static_cast<int>(t), best[side])};
     }
@@ -267,8 +278,9 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
       // (An end without a line direction, or untrusted, gets the chord's: the curve is then
       // straight at that end.)
       const auto ua = static_cast<std::size_t>(a), ub = static_cast<std::size_t>(b);
-      Eigen::Vector3d ta = line[ua] && trusted[ua] ? dir[ua] : s / D;
-      Eigen::Vector3d tb = line[ub] && trusted[ub] ? dir[ub] : s / D;
+      // (A junction end, whose direction is another line's, gets the chord's too.)
+      Eigen::Vector3d ta = line[ua] && trusted[ua] && std::abs(dir[ua].dot(s)) >= cos_a * D ? dir[ua] : s / D;
+      Eigen::Vector3d tb = line[ub] && trusted[ub] && std::abs(dir[ub].dot(s)) >= cos_a * D ? dir[ub] : s / D;
       if (ta.dot(s) < 0) ta = -ta;
       if (tb.dot(s) < 0) tb = -tb;
       // (1e-9: a gap of exactly c spacings gets c - 1 points despite round-off)

@@ -85,10 +85,25 @@ struct EdgePointsParams {
   /// 3.68). At 0.25-1% noise the medians fall by up to 0.03 delta.
   double fill_residual_factor = 3.0;
   double fill_residual_floor = 0.05;  ///< units of delta
+  /// Junction ends (opt-in; 0 = off, the default): where two feature lines meet at a corner, the
+  /// last edge points of one line and the corner's bracket the stretch up to the corner, but the
+  /// corner's points either belong to another line (their direction disagrees) or have none, and
+  /// the line's last points are often untrusted (their balls see the corner's blended normals).
+  /// With fill_junction_lateral > 0 (units of delta) a trusted point of another line lying within
+  /// that distance of this line may end a fill, and an untrusted line point may start one towards
+  /// a point without a line direction within that distance of its line; such an end takes the
+  /// chord's direction. Measured (consolidation_figures, clean 50K), largest gap along the GT
+  /// curves, 0 -> 0.5: L-bracket seed 7 4.04 -> 2.79 delta, seed 3 3.59 -> 2.80; block seed 1
+  /// 4.73 -> 2.74; block seeds 2 and 3 stay 4.85 and 4.58 (an edge's end whose corner has no edge
+  /// point within 0.5 delta of the edge, none to bracket with); seed 7 cube, block and cylinder
+  /// unchanged. The cost, within 0.1 delta: block seed 1 0.990 -> 0.986, wedge150 seed 7 0.734 ->
+  /// 0.682, wedge30 0.864 -> 0.858 (fills towards the acute corners' less accurate points); at 0.5%
+  /// the medians move by under 0.03 delta. Test: EdgePoints.JunctionEndsFillTheStretchUpToACorner.
+  double fill_junction_lateral = 0.0;
   /// Throws InvalidInputError on mu <= 0, max_shift < 0, min_other_side < 0, an angle outside (0,180),
   /// a truncation outside (0,1), a negative or non-finite fill_gap_length,
   /// fill_spacing <= 0, fill_angle_deg outside (0,90), or a negative or non-finite
-  /// fill_residual_factor or fill_residual_floor.
+  /// fill_residual_factor, fill_residual_floor or fill_junction_lateral.
   void validate() const;
 };
 

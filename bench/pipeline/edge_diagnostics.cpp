@@ -531,6 +531,19 @@ int main(int argc, char** argv) {
                             ez.angle_deg[static_cast<std::size_t>(i)], ez.cost[static_cast<std::size_t>(i)]);
               }
             }
+            if (gaps <= 2) {
+              // The edge points around the gap (within 3 delta of the edge, 4 delta beyond its ends).
+              for (Eigen::Index t = 0; t < E.rows(); ++t) {
+                const Eigen::Vector3d z = E.row(t).transpose();
+                const double u = (z - e.a).dot(dv) / len;
+                if (u < tt[k - 1] - 4 * delta || u > tt[k] + 4 * delta) continue;
+                const double de = test::point_segment_distance(z, e);
+                if (de > 3 * delta) continue;
+                std::printf("    edge pt %ld at u %.2f d, %.2f d from the edge, %.2f d from any edge%s\n", static_cast<long>(t),
+                            (u - tt[k - 1]) / delta, de / delta, test::distance_to_edges(S, z) / delta,
+                            t >= E.rows() - static_cast<Eigen::Index>(ep.filled) ? " (filled)" : "");
+              }
+            }
             const long dropped_src = static_cast<long>(zone) - static_cast<long>(gen);
             std::printf("  gap %.2f d on edge len %.2f d at [%.2f, %.2f] d from its end: %zu pts within r/2, %zu zone, %zu "
                         "generated (%zu off the tube), %ld dropped\n",

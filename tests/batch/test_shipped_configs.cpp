@@ -64,11 +64,14 @@ TEST(ShippedConfigs, ExperimentsParseAndExpand) {
   EXPECT_EQ(expand_cases(smoke, depth).size(), 2u * 2u * 3u);  // default + depth 7 + depth 8
 
   const Experiment parity = load_experiment(kConfigs + "experiments/orientation_parity.json");
-  ASSERT_EQ(parity.parameter_sets.size(), 2u);  // the implicit default set first
+  ASSERT_EQ(parity.parameter_sets.size(), 3u);  // the implicit default set first
   EXPECT_EQ(parity.parameter_sets[1].name, "no_parity");
   EXPECT_EQ(parity.parameter_sets[1].patch,
             path_patch(resolve_parameter_path("consolidation.denoise.patch_orientation.parity.enabled"), false));
-  EXPECT_EQ(expand_cases(smoke, parity).size(), 2u * 4u * 2u);  // default + no_parity
+  EXPECT_EQ(parity.parameter_sets[2].name, "no_thin_sheets");
+  EXPECT_EQ(parity.parameter_sets[2].patch,
+            path_patch(resolve_parameter_path("consolidation.denoise.patch_orientation.parity.thin_sheets"), false));
+  EXPECT_EQ(expand_cases(smoke, parity).size(), 2u * 4u * 3u);  // default + no_parity + no_thin_sheets
 
   const Experiment sm = load_experiment(kConfigs + "experiments/smoke.json");
   EXPECT_EQ(sm.n_points, 10000u);

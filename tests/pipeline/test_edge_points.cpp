@@ -145,6 +145,79 @@ struct GapFixture {
   }
 };
 
+// Junction ends (EdgePointsParams::fill_junction_lateral) at a cube corner: the faces z = 0,
+// y = 0 and x = 0 grid-sampled (spacing h) in the positive octant, the x-axis edge 40 h long.
+// Edge points on the axis over [30 h, 38 h], 0.3 h off it over [6 h, 10 h] (off the planes of
+// their sources' neighbours: untrusted, as next to the block's corners at seed 1), and one at the
+// corner, whose source's ball holds all three faces (no line direction). An untrusted point starts
+// no fill, so the 6 h to the corner stay empty; with junction ends the stretch up to a corner point
+// within fill_junction_lateral of its line is filled: ceil(6 / 1.4) - 1 = 4 points.
+TEST(EdgePoints, JunctionEndsFillTheStretchUpToACorner) {
+  const double h = 0.01;
+  std::vector<Eigen::Vector3d> p, n;
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j <= 5; ++j) {
+      p.emplace_back(i * h, j * h, 0.0);
+      n.emplace_back(0, 0, 1);
+      if (j > 0) {
+        p.emplace_back(i * h, 0.0, j * h);
+        n.emplace_back(0, 1, 0);
+      }
+    }
+  for (int j = 1; j <= 5; ++j)
+    for (int k = 1; k <= 5; ++k) {
+      p.emplace_back(0.0, j * h, k * h);
+      n.emplace_back(1, 0, 0);
+    }
+  Points P(static_cast<Eigen::Index>(p.size()), 3), N(P.rows(), 3);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    P.row(i) = p[static_cast<std::size_t>(i)].transpose();
+    N.row(i) = n[static_cast<std::size_t>(i)].transpose();
+  }
+  const KdTree tree(P);
+  const Neighbourhoods nb = tree.radius_all(2 * h, true);
+  EdgePointsResult ep;
+  std::vector<Eigen::Vector3d> z;
+  for (int k = 60; k <= 76; ++k) z.emplace_back(k * h / 2, 0, 0);
+  for (int k = 12; k <= 20; ++k) z.emplace_back(k * h / 2, 0.3 * h, 0);
+  z.emplace_back(0, 0, 0);
+  ep.P.resize(static_cast<Eigen::Index>(z.size()), 3);
+  ep.N.resize(ep.P.rows(), 3);
+  std::vector<int> idx;
+  std::vector<double> d2;
+  for (std::size_t t = 0; t < z.size(); ++t) {
+    ep.P.row(static_cast<Eigen::Index>(t)) = z[t].transpose();
+    tree.knn(Eigen::Vector3d(z[t].x(), 0, 0), 1, idx, d2);
+    ep.source.push_back(idx[0]);
+    ep.N.row(static_cast<Eigen::Index>(t)) = N.row(idx[0]);
+  }
+  EXPECT_EQ(EdgePointsParams().fill_junction_lateral, 0.0);  // off by default
+  EdgePointsResult off = ep;
+  fill_edge_gaps(off, P, N, nb, h, 2 * h, EdgePointsParams());
+  EXPECT_EQ(off.filled, 0u);
+  EdgePointsParams on;
+  on.fill_junction_lateral = 0.5;
+  EdgePointsResult filled = ep;
+  fill_edge_gaps(filled, P, N, nb, h, 2 * h, on);
+  ASSERT_EQ(filled.filled, 4u);
+  for (Eigen::Index t = ep.P.rows(); t < filled.P.rows(); ++t) {
+    EXPECT_GT(filled.P(t, 0), 0.5 * h);
+    EXPECT_LT(filled.P(t, 0), 5.5 * h);
+    EXPECT_LT(std::hypot(filled.P(t, 1), filled.P(t, 2)), 0.31 * h);  // on the chord to the corner
+  }
+  // A corner point farther than fill_junction_lateral from the line ends nothing.
+  EdgePointsParams narrow;
+  narrow.fill_junction_lateral = 0.2;
+  EdgePointsResult far = ep;
+  fill_edge_gaps(far, P, N, nb, h, 2 * h, narrow);
+  EXPECT_EQ(far.filled, 0u);
+  for (double v : {-1.0, std::nan("")}) {
+    EdgePointsParams bad;
+    bad.fill_junction_lateral = v;
+    EXPECT_THROW(bad.validate(), InvalidInputError) << v;
+  }
+}
+
 TEST(EdgePoints, GapFillingInsertsPointsOnTheLineOnlyWhereTheSurfaceIs) {
   EdgePointsParams p;
   p.fill_gap_length = 12;  // units of delta = h
