@@ -3,8 +3,7 @@
 //                         [hist] [seed=S]
 // prints one line per (shape, noise): edge points' distance to the GT feature edges (in delta),
 // coverage gap, mean squared distance to the GT surface before/after, orientation agreement of
-// the step-1 normals with the GT normals (orient: n.g > 0, orcA its ceiling: the points whose
-// nearest GT face agrees with the one they were sampled from; flip: n.g < -0.5; flipO: flips among
+// the step-1 normals with the GT normals (orient: n.g > 0; flip: n.g < -0.5; flipO: flips among
 // the points farther than 2 delta from the GT curves; orcO: its oracle floor, the points farther
 // than 2 delta whose nearest GT face opposes the face they were sampled from; inw: flips no GT face within 2 delta
 // supports; amb: -0.5 <= n.g <= 0, see tests/pipeline/orientation_checks.h), edge-zone
@@ -54,8 +53,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  std::printf("%-9s %6s %6s %6s %6s %8s %8s %8s %7s %7s %7s %7s %7s %7s %7s %9s %9s %7s %6s %6s | %5s %5s %5s %5s %5s %5s %5s\n", "shape",
-              "noise", "zone", "edge", "in.1d", "med/d", "p95/d", "gap/d", "orient", "orcA", "flip", "flipO", "orcO", "inw", "amb", "msd_in", "msd_out", "msdE/d2",
+  std::printf("%-9s %6s %6s %6s %6s %8s %8s %8s %7s %7s %7s %7s %7s %7s %9s %9s %7s %6s %6s | %5s %5s %5s %5s %5s %5s %5s\n", "shape",
+              "noise", "zone", "edge", "in.1d", "med/d", "p95/d", "gap/d", "orient", "flip", "flipO", "orcO", "inw", "amb", "msd_in", "msd_out", "msdE/d2",
               "prec", "rec", "T0", "T1", "T2", "T3", "T4", "T5", "tot");
   for (const auto& name : shapes)
     for (const auto& lv : levels) {
@@ -105,10 +104,10 @@ int main(int argc, char** argv) {
         fn += truth && !got;
       }
       const auto& T = r.times;
-      std::printf("%-9s %6.4f %6zu %6zu %6.3f %8.4f %8.4f %8.2f %7.4f %7.4f %7.4f %7.4f %7.4f %7.4f %7.4f %9.3e %9.3e %7.4f %6.3f %6.3f | %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f\n",
+      std::printf("%-9s %6.4f %6zu %6zu %6.3f %8.4f %8.4f %8.2f %7.4f %7.4f %7.4f %7.4f %7.4f %7.4f %9.3e %9.3e %7.4f %6.3f %6.3f | %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f %5.3f\n",
                   name.c_str(), level, r.edge_zone_points, r.edge_points,
                   de.empty() ? 0.0 : static_cast<double>(within) / static_cast<double>(de.size()), quantile(de, 0.5),
-                  quantile(de, 0.95), gap / delta, ob.agree_fraction(), ob.oracle_agree_fraction(), ob.flip_fraction(), ob.flip_outside_fraction(),
+                  quantile(de, 0.95), gap / delta, ob.agree_fraction(), ob.flip_fraction(), ob.flip_outside_fraction(),
                   ob.oracle_flip_outside_fraction(), ob.inward_fraction(), ob.ambiguous_fraction(), msd_in,
                   msd_out, msde / (delta * delta), tp + fp ? double(tp) / double(tp + fp) : 0.0,
                   tp + fn ? double(tp) / double(tp + fn) : 0.0, T.t0, T.t1, T.t2, T.t3, T.t4, T.t5, T.total());

@@ -16,6 +16,7 @@
 #include "gt/shapes.h"
 #include "tests/pipeline/analytic_shapes.h"
 
+#include <algorithm>
 #include <array>
 #include <limits>
 #include <string>
@@ -49,9 +50,6 @@ struct OrientationBreakdown {
   // both sheets the nearest face is the most probable source face of a position, so no normal
   // computed from the positions alone can have fewer sampled-from-face flips than this on average.
   std::size_t oracle_flip_outside = 0;
-  // The same oracle over all points: those whose nearest GT face has n_f . g > 0, the ceiling of
-  // agree (near an edge a point may lie nearer the other face).
-  std::size_t oracle_agree = 0;
   // Flips by distance to the GT curves in units of delta: [0,1), [1,2), [2,4), [4,8), >= 8.
   std::array<std::size_t, 5> flip_by_distance{};
   double agree_fraction() const { return points ? double(agree) / double(points) : 0.0; }
@@ -60,7 +58,6 @@ struct OrientationBreakdown {
   double flip_outside_fraction() const { return outside ? double(flip_outside) / double(outside) : 0.0; }
   double inward_fraction() const { return points ? double(inward) / double(points) : 0.0; }
   double oracle_flip_outside_fraction() const { return outside ? double(oracle_flip_outside) / double(outside) : 0.0; }
-  double oracle_agree_fraction() const { return points ? double(oracle_agree) / double(points) : 0.0; }
 };
 
 // `P`: #P by 3 positions the distances are measured from (the input samples), `N`: #P by 3
@@ -70,11 +67,15 @@ inline OrientationBreakdown orientation_breakdown(const AnalyticShape& s, const 
   OrientationBreakdown b;
   b.points = static_cast<std::size_t>(P.rows());
   const double band = band_in_delta * delta;
-  std::vector<Eigen::Vector3d> fn(static_cast<std::size_t>(s.mesh.F.rows()));
+  std::vector<Eigen::Vector3d> fn(static_cast<std::size_t>(s.mesh.F.rows())), fc(fn.size());
+  std::vector<double> fr(fn.size());  // bounding sphere of each face (centroid, radius)
   for (Eigen::Index f = 0; f < s.mesh.F.rows(); ++f) {
     const Eigen::Vector3d a = s.mesh.V.row(s.mesh.F(f, 0)).transpose(), bb = s.mesh.V.row(s.mesh.F(f, 1)).transpose(),
                           c = s.mesh.V.row(s.mesh.F(f, 2)).transpose();
-    fn[static_cast<std::size_t>(f)] = (bb - a).cross(c - a).normalized();
+    const auto uf = static_cast<std::size_t>(f);
+    fn[uf] = (bb - a).cross(c - a).normalized();
+    fc[uf] = (a + bb + c) / 3.0;
+    fr[uf] = std::max({(a - fc[uf]).norm(), (bb - fc[uf]).norm(), (c - fc[uf]).norm()});
   }
   for (Eigen::Index i = 0; i < P.rows(); ++i) {
     const Eigen::Vector3d p = P.row(i).transpose();
@@ -82,19 +83,20 @@ inline OrientationBreakdown orientation_breakdown(const AnalyticShape& s, const 
     const double de = distance_to_edges(s, p);
     const bool out = de > band;
     b.outside += out;
-    {
+    if (out) {
       double best = std::numeric_limits<double>::infinity();
       std::size_t nearest = 0;
       for (Eigen::Index f = 0; f < s.mesh.F.rows(); ++f) {
+        const auto uf = static_cast<std::size_t>(f);
+        const double lower = std::max(0.0, (p - fc[uf]).norm() - fr[uf]);  // no point of the face is nearer
+        if (lower * lower >= best) continue;
         const Eigen::Vector3d a = s.mesh.V.row(s.mesh.F(f, 0)).transpose(),
                               bb = s.mesh.V.row(s.mesh.F(f, 1)).transpose(),
                               c = s.mesh.V.row(s.mesh.F(f, 2)).transpose();
         const double d2 = (closest_on_triangle(p, a, bb, c) - p).squaredNorm();
         if (d2 < best) best = d2, nearest = static_cast<std::size_t>(f);
       }
-      const double og = fn[nearest].dot(G.row(i).transpose());
-      b.oracle_flip_outside += out && og < -0.5;
-      b.oracle_agree += og > 0;
+      b.oracle_flip_outside += fn[nearest].dot(G.row(i).transpose()) < -0.5;
     }
     if (dot > 0) {
       ++b.agree;
