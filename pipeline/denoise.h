@@ -74,7 +74,8 @@ struct DenoiseParams {
   /// lbracket 0.18 -> 0.0017; wedges 30/90/120 clean 0.31-0.45 -> <= 0.0006. Both fail on
   /// wedge120 at 1% and wedge150 at 0.5% and 1% (~0.3-0.4); since rfeps-consolidation-9 a
   /// ray-parity check repairs much of that (PatchOrientationParams::parity: wedge150 at 0.5%
-  /// 0.235 -> 0.057, see orient_normals_patches). End to end (13 models of
+  /// 0.235 -> 0.057, see orient_normals_patches), and since rfeps-consolidation-10 its thin
+  /// sheets sign the collapsed bands of the thin creases (RayParityParams::thin_sheets). End to end (13 models of
   /// builtin_and_cgal4 without the sphere, 50K, seed 1, RFEPS + RPD, means; results/
   /// paper_defaults_builtin_cgal4 before and after): F1 clean 0.782 -> 0.844, 0.25% 0.721 ->
   /// 0.793, 0.5% 0.624 -> 0.672, 1% 0.375 -> 0.431; EF1 0.596 -> 0.680, 0.483 -> 0.569, 0.202 ->

@@ -63,18 +63,7 @@ int main(int argc, char** argv) {
       // from the cube: rays from its floor escape through the missing lid).
       const bool open = name.rfind("open:", 0) == 0;
       test::SampledShape s = test::sample(test::builtin_shape(open ? name.substr(5) : name), n, level, seed);
-      if (open) {
-        std::vector<Eigen::Index> keep;
-        for (Eigen::Index i = 0; i < s.cloud.P.rows(); ++i)
-          if (s.cloud.N(i, 2) < 0.9) keep.push_back(i);
-        Points P2(static_cast<Eigen::Index>(keep.size()), 3), N2(static_cast<Eigen::Index>(keep.size()), 3);
-        for (std::size_t k = 0; k < keep.size(); ++k) {
-          P2.row(static_cast<Eigen::Index>(k)) = s.cloud.P.row(keep[k]);
-          N2.row(static_cast<Eigen::Index>(k)) = s.cloud.N.row(keep[k]);
-        }
-        s.cloud.P = std::move(P2);
-        s.cloud.N = std::move(N2);
-      }
+      if (open) test::remove_top_faces(s);
       PointCloud in;
       in.P = s.cloud.P;
       const pipeline::ConsolidationResult r = pipeline::consolidate(in, params);

@@ -37,6 +37,21 @@ inline AnalyticShape builtin_shape(const std::string& name) {
   return s;
 }
 
+// Removes the samples whose source face's outward normal has a z component of at least 0.9 (the
+// lid of a box): an open surface whose floor's rays escape both ways.
+inline void remove_top_faces(SampledShape& s) {
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < s.cloud.P.rows(); ++i)
+    if (s.cloud.N(i, 2) < 0.9) keep.push_back(i);
+  Points P(static_cast<Eigen::Index>(keep.size()), 3), N(static_cast<Eigen::Index>(keep.size()), 3);
+  for (std::size_t k = 0; k < keep.size(); ++k) {
+    P.row(static_cast<Eigen::Index>(k)) = s.cloud.P.row(keep[k]);
+    N.row(static_cast<Eigen::Index>(k)) = s.cloud.N.row(keep[k]);
+  }
+  s.cloud.P = std::move(P);
+  s.cloud.N = std::move(N);
+}
+
 struct OrientationBreakdown {
   std::size_t points = 0;
   std::size_t agree = 0;      // n . g > 0

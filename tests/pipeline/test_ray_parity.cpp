@@ -191,14 +191,9 @@ TEST(RayParity, ThinSheetsTakeTheirSideOfTheMidSurface) {
 // on 0.0005, without condition (b) 0.0079.
 TEST(RayParity, ThinSheetsLeaveTheFloorOfAnOpenBoxAlone) {
   test::SampledShape s = test::sample(test::builtin_shape("cube"), 20000, 0.005, 7);
-  std::vector<Eigen::Index> keep;
-  for (Eigen::Index i = 0; i < s.cloud.P.rows(); ++i)
-    if (s.cloud.N(i, 2) < 0.9) keep.push_back(i);  // no lid
-  Points P(static_cast<Eigen::Index>(keep.size()), 3), G(static_cast<Eigen::Index>(keep.size()), 3);
-  for (std::size_t k = 0; k < keep.size(); ++k) {
-    P.row(static_cast<Eigen::Index>(k)) = s.cloud.P.row(keep[k]);
-    G.row(static_cast<Eigen::Index>(k)) = s.cloud.N.row(keep[k]);
-  }
+  test::remove_top_faces(s);  // no lid
+  const Points& P = s.cloud.P;
+  const Points& G = s.cloud.N;
   const NeighbourhoodResult nbr = build_neighbourhoods(P, NeighbourhoodParams());
   double flips[2];
   for (int on = 0; on < 2; ++on) {
