@@ -31,6 +31,9 @@ for t in ("T0", "T1", "T2", "T3", "T4", "T5", "total"):
     assert s["times"][t] >= 0, t
 p = s["orientation"]["parity"]
 assert s["orientation"]["patches"] > 0 and 0 < p["decided_fraction"] <= 1
+for k in ("flipped_patches", "flipped_points", "mixed_patches", "thin_points", "thin_flipped"):
+    assert isinstance(p[k], int) and p[k] >= 0, "parity key " + k
+assert p["thin_flipped"] <= p["thin_points"] and p["thin_flipped"] <= p["flipped_points"]
 data = open("out.ply", "rb").read()
 end = data.index(b"end_header\n") + len(b"end_header\n")
 header = data[:end].decode().split("\n")
