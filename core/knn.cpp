@@ -71,7 +71,7 @@ std::size_t KdTree::count_within(const std::vector<double>& dist2, double r) {
 }
 
 int KdTree::radius(const Eigen::Vector3d& q, double r, std::vector<int>& index,
-                   std::vector<double>& dist2) const {
+                   std::vector<double>& dist2, bool sorted) const {
   index.clear();
   dist2.clear();
   if (r < 0 || impl_->P.rows() == 0) return 0;
@@ -79,7 +79,7 @@ int KdTree::radius(const Eigen::Vector3d& q, double r, std::vector<int>& index,
   hits.clear();
   const double qq[3] = {q.x(), q.y(), q.z()};
   const double r2 = search_radius2(r);
-  impl_->tree->radiusSearch(qq, r2, hits, nanoflann::SearchParams(32, 0.f, true));
+  impl_->tree->radiusSearch(qq, r2, hits, nanoflann::SearchParams(32, 0.f, sorted));
   index.reserve(hits.size());
   dist2.reserve(hits.size());
   for (const auto& h : hits) {

@@ -42,9 +42,10 @@ class KdTree {
   /// Returns the number found. A point at q itself is included.
   int knn(const Eigen::Vector3d& q, int k, std::vector<int>& index, std::vector<double>& dist2) const;
 
-  /// All points p with |p - q| <= r, nearest first. Returns the number found.
+  /// All points p with |p - q| <= r, nearest first (`sorted` false: in no particular order, for
+  /// callers that only count or take order statistics of something else). Returns the number found.
   int radius(const Eigen::Vector3d& q, double r, std::vector<int>& index,
-             std::vector<double>& dist2) const;
+             std::vector<double>& dist2, bool sorted = true) const;
 
   /// The number of leading entries of a radius() result `dist2` (nearest first) that a query of
   /// radius r (not larger than that result's) would have returned: one wide query serves

@@ -87,7 +87,7 @@ static void thin_sheet_signs(const DiscScene& scene, const Points& P, double del
         if (!thin_point[t]) continue;
         const auto i = static_cast<Eigen::Index>(candidates[t]);
         const Eigen::Vector3d p = P.row(i).transpose(), ni = S.row(i).transpose();
-        tree.radius(p, pp.thin_radius * delta, idx, d2);
+        tree.radius(p, pp.thin_radius * delta, idx, d2, false);
         off.clear();
         for (int j : idx)
           if (std::abs(S.row(j).dot(ni)) >= cos_thin) off.push_back((P.row(j).transpose() - p).dot(ni));
@@ -95,8 +95,13 @@ static void thin_sheet_signs(const DiscScene& scene, const Points& P, double del
           thin_point[t] = 0;
           continue;
         }
-        std::sort(off.begin(), off.end());
-        const double lo = off[off.size() / 10], hi = off[off.size() - 1 - off.size() / 10];
+        // The 10th and 90th percentiles (order statistics; no full sort needed).
+        const auto k_lo = static_cast<std::ptrdiff_t>(off.size() / 10);
+        const auto k_hi = static_cast<std::ptrdiff_t>(off.size() - 1 - off.size() / 10);
+        std::nth_element(off.begin(), off.begin() + k_lo, off.end());
+        const double lo = off[static_cast<std::size_t>(k_lo)];
+        std::nth_element(off.begin() + k_lo + 1, off.begin() + k_hi, off.end());
+        const double hi = off[static_cast<std::size_t>(k_hi)];
         thin_point[t] = hi - lo >= pp.thin_separation * delta;
       }
     }

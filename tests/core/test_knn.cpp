@@ -56,6 +56,16 @@ TEST(KdTree, RadiusMatchesBruteForce) {
       if (d <= r * r) ref.push_back(i);
     EXPECT_EQ(idx, ref) << "query " << q;
     EXPECT_TRUE(std::is_sorted(d2.begin(), d2.end()));
+    // Unsorted: the same points with the same distances, in some order.
+    std::vector<int> uidx;
+    std::vector<double> ud2;
+    ASSERT_EQ(tree.radius(x, r, uidx, ud2, false), static_cast<int>(ref.size())) << "query " << q;
+    std::vector<std::pair<int, double>> a, b;
+    for (std::size_t k = 0; k < idx.size(); ++k) a.emplace_back(idx[k], d2[k]);
+    for (std::size_t k = 0; k < uidx.size(); ++k) b.emplace_back(uidx[k], ud2[k]);
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    EXPECT_EQ(a, b) << "query " << q;
   }
 }
 
