@@ -208,7 +208,8 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
   // 2. Nearest linked edge point ahead and behind each line point.
   const KdTree etree(ep.P);
   const double L = params.fill_gap_length * delta, lateral = delta;
-  const double junction_lateral = params.fill_junction_lateral > 0 ? params.fill_junction_lateral * delta : -1.0;
+  const bool junctions = params.fill_junction_lateral > 0;
+  const double junction_lateral = params.fill_junction_lateral * delta;
   const double cos_a = std::cos(params.fill_angle_deg * 3.14159265358979323846 / 180.0);
   std::vector<std::pair<int, int>> link(2 * static_cast<std::size_t>(m), {-1, -1});
 #pragma omp parallel
@@ -220,7 +221,7 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
       const auto ut = static_cast<std::size_t>(t);
       // An untrusted line point may only end the stretch up to a corner point on its line
       // (fill_junction_lateral): the corner's side of the bracket carries no offset to copy.
-      if (!line[ut] || (!trusted[ut] && !(junction_lateral > 0))) continue;
+      if (!line[ut] || (!trusted[ut] && !junctions)) continue;
       const Eigen::Vector3d zt = ep.P.row(t).transpose();
       const Eigen::Vector3d& dt = dir[ut];
       etree.radius(zt, L, idx, d2);
@@ -240,7 +241,7 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
         // junction, fill_junction_lateral).
         const double off_line = (s - along * dt).norm();
         if (line[uf] && trusted[uf] && (std::abs(s.dot(dir[uf])) < cos_a * D || std::abs(dt.dot(dir[uf])) < cos_a) &&
-            !(off_line <= junction_lateral))
+            !(junctions && off_line <= junction_lateral))
           continue;
         if (off_line > lateral) continue;
         const int side = along > 0 ? 0 : 1;
@@ -252,7 +253,7 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
       }
       for (int side = 0; side < 2; ++side)
         if (best[side] >= 0 && best_d[side] > 2 * params.fill_spacing * delta &&
-            (trusted[ut] || (!line[static_cast<std::size_t>(best[side])] && best_off[side] <= junction_lateral)))
+            (trusted[ut] || (junctions && !line[static_cast<std::size_t>(best[side])] && best_off[side] <= junction_lateral)))
           link[2 * ut + static_cast<std::size_t>(side)] = {std::min<int>(static_cast<int>(t), best[side]),
                                                            std::max<int>(static_cast<int>(t), best[side])};
     }

@@ -12,10 +12,9 @@ namespace rfeps::pipeline {
 
 namespace {
 constexpr std::int64_t kMaxCells = std::int64_t(1) << 23;
-}  // namespace
 
 // Step 3c (RayParityParams::thin_sheets).
-static void thin_sheet_signs(const DiscScene& scene, const Points& P, double delta, const RayParityParams& pp,
+void thin_sheet_signs(const DiscScene& scene, const Points& P, double delta, const RayParityParams& pp,
                              const ThinSheetInput& thin, Points& S, ParityCheckResult& res) {
   const Neighbourhoods& nb = thin.nb;
   const Points& Q = thin.input;
@@ -27,26 +26,27 @@ static void thin_sheet_signs(const DiscScene& scene, const Points& P, double del
   // input positions about that surface (their normal lines within thin_angle_deg of n_i). Only
   // |n_j . n_i| is read, so no sign set here feeds back.
   std::vector<double> side(n, 0.0), spread(n, 0.0);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d ni = S.row(static_cast<Eigen::Index>(i)).transpose();
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    int k = 0;
-    for (const int* j = nb.begin(i); j != nb.end(i); ++j)
-      if (static_cast<std::size_t>(*j) != i && std::abs(S.row(*j).dot(ni)) >= cos_thin) {
-        c += P.row(*j).transpose();
-        ++k;
-      }
-    if (k == 0) continue;
-    c /= static_cast<double>(k);
-    side[i] = (Q.row(static_cast<Eigen::Index>(i)).transpose() - c).dot(ni);
-    double v = side[i] * side[i];
-    for (const int* j = nb.begin(i); j != nb.end(i); ++j)
-      if (static_cast<std::size_t>(*j) != i && std::abs(S.row(*j).dot(ni)) >= cos_thin) {
-        const double r = (Q.row(*j).transpose() - c).dot(ni);
+#pragma omp parallel
+  {
+    std::vector<int> mid;  // the neighbours that make up the point's mid-surface
+#pragma omp for schedule(dynamic, 256)
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d ni = S.row(static_cast<Eigen::Index>(i)).transpose();
+      mid.clear();
+      for (const int* j = nb.begin(i); j != nb.end(i); ++j)
+        if (static_cast<std::size_t>(*j) != i && std::abs(S.row(*j).dot(ni)) >= cos_thin) mid.push_back(*j);
+      if (mid.empty()) continue;
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (int j : mid) c += P.row(j).transpose();
+      c /= static_cast<double>(mid.size());
+      side[i] = (Q.row(static_cast<Eigen::Index>(i)).transpose() - c).dot(ni);
+      double v = side[i] * side[i];
+      for (int j : mid) {
+        const double r = (Q.row(j).transpose() - c).dot(ni);
         v += r * r;
       }
-    spread[i] = v / static_cast<double>(k + 1);
+      spread[i] = v / static_cast<double>(mid.size() + 1);
+    }
   }
   for (int pass = 0; pass < pp.thin_smoothing_passes; ++pass) {
     std::vector<double> next(n, 0.0);
@@ -76,7 +76,8 @@ static void thin_sheet_signs(const DiscScene& scene, const Points& P, double del
   // Two sheets nearby: within thin_radius delta, the denoised points whose normal lines are
   // within thin_angle_deg of n_i spread along n_i over more than thin_separation delta (the
   // sheets of the crease where step 1 left them apart); one sheet (an open face) does not.
-  {
+  // (No tree when no candidate's rays escaped.)
+  if (std::find(thin_point.begin(), thin_point.end(), 1) != thin_point.end()) {
     const KdTree tree(P);
 #pragma omp parallel
     {
@@ -117,6 +118,8 @@ static void thin_sheet_signs(const DiscScene& scene, const Points& P, double del
     }
   }
 }
+
+}  // namespace
 
 DiscScene::DiscScene(const Points& P, const Points& N, double radius) : P_(P), N_(N), radius_(radius) {
   if (P.rows() != N.rows())
