@@ -138,12 +138,50 @@ inline double distance_to_edges(const AnalyticShape& s, const Eigen::Vector3d& p
   return best;
 }
 
+// distance_to_mesh for many queries: the faces' bounding spheres, computed once, skip the faces
+// that cannot be nearer than the best so far. Same faces in the same order with the same tests,
+// so the same answers (test: AnalyticShapes.NearestFaceMatchesDistanceToMesh).
+class NearestFace {
+ public:
+  explicit NearestFace(const AnalyticShape& s) : s_(s) {
+    for (Eigen::Index f = 0; f < s.mesh.F.rows(); ++f) {
+      const Eigen::Vector3d a = s.mesh.V.row(s.mesh.F(f, 0)).transpose(), b = s.mesh.V.row(s.mesh.F(f, 1)).transpose(),
+                            c = s.mesh.V.row(s.mesh.F(f, 2)).transpose();
+      const Eigen::Vector3d m = (a + b + c) / 3.0;
+      centre_.push_back(m);
+      radius_.push_back(std::max({(a - m).norm(), (b - m).norm(), (c - m).norm()}));
+    }
+  }
+  double operator()(const Eigen::Vector3d& p, Eigen::Vector3d* normal = nullptr) const {
+    double best = std::numeric_limits<double>::infinity();
+    for (Eigen::Index f = 0; f < s_.mesh.F.rows(); ++f) {
+      const auto uf = static_cast<std::size_t>(f);
+      if ((p - centre_[uf]).norm() - radius_[uf] >= best) continue;  // no point of the face is nearer
+      const Eigen::Vector3d a = s_.mesh.V.row(s_.mesh.F(f, 0)).transpose(),
+                            b = s_.mesh.V.row(s_.mesh.F(f, 1)).transpose(),
+                            c = s_.mesh.V.row(s_.mesh.F(f, 2)).transpose();
+      const double d = (closest_on_triangle(p, a, b, c) - p).norm();
+      if (d < best) {
+        best = d;
+        if (normal) *normal = (b - a).cross(c - a).normalized();
+      }
+    }
+    return best;
+  }
+
+ private:
+  const AnalyticShape& s_;
+  std::vector<Eigen::Vector3d> centre_;
+  std::vector<double> radius_;
+};
+
 inline double mean_squared_distance(const AnalyticShape& s, const Points& P, Eigen::Index first = 0,
                                     Eigen::Index count = -1) {
   if (count < 0) count = P.rows() - first;
+  const NearestFace nearest(s);
   double sum = 0;
   for (Eigen::Index i = first; i < first + count; ++i) {
-    const double d = distance_to_mesh(s, P.row(i).transpose());
+    const double d = nearest(P.row(i).transpose());
     sum += d * d;
   }
   return count > 0 ? sum / static_cast<double>(count) : 0.0;

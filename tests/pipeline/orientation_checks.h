@@ -16,9 +16,7 @@
 #include "gt/shapes.h"
 #include "tests/pipeline/analytic_shapes.h"
 
-#include <algorithm>
 #include <array>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -82,16 +80,13 @@ inline OrientationBreakdown orientation_breakdown(const AnalyticShape& s, const 
   OrientationBreakdown b;
   b.points = static_cast<std::size_t>(P.rows());
   const double band = band_in_delta * delta;
-  std::vector<Eigen::Vector3d> fn(static_cast<std::size_t>(s.mesh.F.rows())), fc(fn.size());
-  std::vector<double> fr(fn.size());  // bounding sphere of each face (centroid, radius)
+  std::vector<Eigen::Vector3d> fn(static_cast<std::size_t>(s.mesh.F.rows()));
   for (Eigen::Index f = 0; f < s.mesh.F.rows(); ++f) {
     const Eigen::Vector3d a = s.mesh.V.row(s.mesh.F(f, 0)).transpose(), bb = s.mesh.V.row(s.mesh.F(f, 1)).transpose(),
                           c = s.mesh.V.row(s.mesh.F(f, 2)).transpose();
-    const auto uf = static_cast<std::size_t>(f);
-    fn[uf] = (bb - a).cross(c - a).normalized();
-    fc[uf] = (a + bb + c) / 3.0;
-    fr[uf] = std::max({(a - fc[uf]).norm(), (bb - fc[uf]).norm(), (c - fc[uf]).norm()});
+    fn[static_cast<std::size_t>(f)] = (bb - a).cross(c - a).normalized();
   }
+  const NearestFace nearest(s);
   for (Eigen::Index i = 0; i < P.rows(); ++i) {
     const Eigen::Vector3d p = P.row(i).transpose();
     const double dot = N.row(i).dot(G.row(i));
@@ -99,19 +94,9 @@ inline OrientationBreakdown orientation_breakdown(const AnalyticShape& s, const 
     const bool out = de > band;
     b.outside += out;
     if (out) {
-      double best = std::numeric_limits<double>::infinity();
-      std::size_t nearest = 0;
-      for (Eigen::Index f = 0; f < s.mesh.F.rows(); ++f) {
-        const auto uf = static_cast<std::size_t>(f);
-        const double lower = std::max(0.0, (p - fc[uf]).norm() - fr[uf]);  // no point of the face is nearer
-        if (lower * lower >= best) continue;
-        const Eigen::Vector3d a = s.mesh.V.row(s.mesh.F(f, 0)).transpose(),
-                              bb = s.mesh.V.row(s.mesh.F(f, 1)).transpose(),
-                              c = s.mesh.V.row(s.mesh.F(f, 2)).transpose();
-        const double d2 = (closest_on_triangle(p, a, bb, c) - p).squaredNorm();
-        if (d2 < best) best = d2, nearest = static_cast<std::size_t>(f);
-      }
-      b.oracle_flip_outside += fn[nearest].dot(G.row(i).transpose()) < -0.5;
+      Eigen::Vector3d nearest_normal = Eigen::Vector3d::Zero();  // stays 0 for a mesh without faces
+      nearest(p, &nearest_normal);
+      b.oracle_flip_outside += nearest_normal.dot(G.row(i).transpose()) < -0.5;
     }
     if (dot > 0) {
       ++b.agree;

@@ -16,6 +16,24 @@
 namespace rfeps::pipeline {
 namespace {
 
+// The culled nearest-face query of the orientation oracle and of mean_squared_distance against
+// the brute-force distance_to_mesh: same distance and the same face's normal, on shapes with few
+// faces (cube), many (sphere) and curved walls (block), from noisy samples and far points.
+TEST(AnalyticShapes, NearestFaceMatchesDistanceToMesh) {
+  for (const char* name : {"cube", "sphere", "block"}) {
+    const test::SampledShape s = test::sample(test::builtin_shape(name), 300, 0.02, 5);
+    const test::NearestFace nearest(s.shape);
+    for (Eigen::Index i = 0; i < s.cloud.P.rows(); ++i)
+      for (double scale : {1.0, 3.0}) {
+        const Eigen::Vector3d p = scale * s.cloud.P.row(i).transpose();
+        Eigen::Vector3d n_fast = Eigen::Vector3d::Zero(), n_ref = Eigen::Vector3d::Zero();
+        const double fast = nearest(p, &n_fast), ref = test::distance_to_mesh(s.shape, p, &n_ref);
+        ASSERT_EQ(fast, ref) << name << " point " << i << " x" << scale;
+        ASSERT_EQ(n_fast, n_ref) << name << " point " << i << " x" << scale;
+      }
+  }
+}
+
 struct Case {
   test::SampledShape s;
   NeighbourhoodResult nbr;
