@@ -95,46 +95,45 @@ Command add_run_command(CLI::App& app) {
             // A failed run leaves no partial output: the files it writes (report.json last) are
             // removed again, and the folder too when this run created it.
             try {
-
-            PointCloud input;
-            TriangleMesh gt_mesh;
-            FeatureCurves gt_features;
-            GroundTruthRef gt;
-            nlohmann::json source;
-            if (!o->shape.empty()) {
-              gt::ShapeModel m = gt::make_shape(o->shape);
-              gt_mesh = std::move(m.mesh);
-              gt_features = std::move(m.features);
-              gt::SurfaceSamples s = gt::sample_surface(gt_mesh, o->n, o->seed);
-              const double sigma = gt::noise_sigma(o->noise, gt_mesh.V);
-              if (sigma > 0) gt::add_gaussian_noise(s.P, sigma, o->seed ^ 0x6e6f697365ULL);  // as `rfeps sample`
-              input.P = std::move(s.P);
-              input.N = std::move(s.N);
-              write_mesh((fs::path(o->out) / "gt.ply").string(), gt_mesh);
-              write_feature_curves((fs::path(o->out) / "gt_features.obj").string(), gt_features);
-              gt = {&gt_mesh, &gt_features, (fs::path(o->out) / "gt.ply").string(), "builtin"};
-              source = {{"shape", o->shape}, {"n", o->n}, {"noise_level", o->noise}, {"noise_sigma", sigma}, {"seed", o->seed}};
-            } else {
-              input = read_point_cloud(o->in);
-              source = {{"file", o->in}, {"points", input.size()}};
-              if (!o->gt.empty()) {
-                gt::GroundTruth g = gt::load_ground_truth(o->gt);
-                gt_mesh = std::move(g.mesh);
-                gt_features = std::move(g.features);
-                gt = {&gt_mesh, &gt_features, o->gt, g.feature_source};
+              PointCloud input;
+              TriangleMesh gt_mesh;
+              FeatureCurves gt_features;
+              GroundTruthRef gt;
+              nlohmann::json source;
+              if (!o->shape.empty()) {
+                gt::ShapeModel m = gt::make_shape(o->shape);
+                gt_mesh = std::move(m.mesh);
+                gt_features = std::move(m.features);
+                gt::SurfaceSamples s = gt::sample_surface(gt_mesh, o->n, o->seed);
+                const double sigma = gt::noise_sigma(o->noise, gt_mesh.V);
+                if (sigma > 0) gt::add_gaussian_noise(s.P, sigma, o->seed ^ 0x6e6f697365ULL);  // as `rfeps sample`
+                input.P = std::move(s.P);
+                input.N = std::move(s.N);
+                write_mesh((fs::path(o->out) / "gt.ply").string(), gt_mesh);
+                write_feature_curves((fs::path(o->out) / "gt_features.obj").string(), gt_features);
+                gt = {&gt_mesh, &gt_features, (fs::path(o->out) / "gt.ply").string(), "builtin"};
+                source = {{"shape", o->shape}, {"n", o->n}, {"noise_level", o->noise}, {"noise_sigma", sigma}, {"seed", o->seed}};
+              } else {
+                input = read_point_cloud(o->in);
+                source = {{"file", o->in}, {"points", input.size()}};
+                if (!o->gt.empty()) {
+                  gt::GroundTruth g = gt::load_ground_truth(o->gt);
+                  gt_mesh = std::move(g.mesh);
+                  gt_features = std::move(g.features);
+                  gt = {&gt_mesh, &gt_features, o->gt, g.feature_source};
+                }
               }
-            }
-            write_point_cloud((fs::path(o->out) / "input.ply").string(), input);
-            nlohmann::json report;
-            try {
-              report = run_pipeline(input, cfg, gt.mesh ? &gt : nullptr, o->out);
-            } catch (const InvalidInputError& e) {  // name the input the data error is about
-              throw InvalidInputError((o->in.empty() ? "--shape " + o->shape : o->in) + ": " + e.what());
-            }
-            report["input"] = source;
-            report["config"] = config::pipeline_config_to_json(cfg);
-            write_text_atomic((fs::path(o->out) / "report.json").string(), report.dump(2) + "\n");
-            print_summary(report, o->out);
+              write_point_cloud((fs::path(o->out) / "input.ply").string(), input);
+              nlohmann::json report;
+              try {
+                report = run_pipeline(input, cfg, gt.mesh ? &gt : nullptr, o->out);
+              } catch (const InvalidInputError& e) {  // name the input the data error is about
+                throw InvalidInputError((o->in.empty() ? "--shape " + o->shape : o->in) + ": " + e.what());
+              }
+              report["input"] = source;
+              report["config"] = config::pipeline_config_to_json(cfg);
+              write_text_atomic((fs::path(o->out) / "report.json").string(), report.dump(2) + "\n");
+              print_summary(report, o->out);
             } catch (...) {
               for (const char* f : {"report.json", "gt.ply", "gt_features.obj", "input.ply", "consolidated.ply",
                                     "mesh.ply", "feature_lines.obj"})

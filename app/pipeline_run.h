@@ -19,8 +19,7 @@ namespace rfeps::app {
 /// Step 1's Patches orientation of a consolidation, for the reports (`rfeps consolidate`'s stats
 /// JSON and the `consolidation` object of run and batch reports): {"patches", "parity":
 /// {"decided_fraction", "flipped_patches", "flipped_points", "mixed_patches", "thin_points",
-/// "thin_flipped"}}, the parity object
-/// null when the ray-parity check did not run.
+/// "thin_flipped"}}, the parity object null when the ray-parity check did not run.
 nlohmann::json orientation_stats(const pipeline::ConsolidationResult& r);
 
 /// Ground truth of a run (optional).
