@@ -10,5 +10,6 @@ add_executable(rfeps
   batch_executor.cpp
   pipeline_run.cpp
   cmd_run.cpp
+  gate.cpp
 )
 target_link_libraries(rfeps PRIVATE rfeps::batch rfeps::baselines_registry rfeps::eval rfeps::config rfeps::pipeline rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)

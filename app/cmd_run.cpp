@@ -3,6 +3,7 @@
 // consolidation (steps 1-5) + reconstruction (steps 6-7), and with a built-in shape (or --gt)
 // the evaluation against its ground truth, all written into DIR.
 #include "app/commands.h"
+#include "app/gate.h"
 #include "app/pipeline_run.h"
 #include "config/pipeline_config.h"
 #include "core/atomic_file.h"
@@ -59,6 +60,14 @@ void print_summary(const nlohmann::json& r, const std::string& dir) {
       std::cout << "  ceiling (GT vs GT resampled): CD x1e4 " << g(c, "cd", 1e4) << ", F1 " << g(c, "f1", 1)
                 << ", NC " << g(c, "nc", 1) << ", ECD x1e2 " << g(c, "ecd", 1e2) << ", EF1 " << g(c, "ef1", 1) << '\n';
     }
+  }
+  if (r.contains("gate")) {
+    const auto& gate = r["gate"];
+    std::cout << "  failure gate: " << (gate["failed"].get<bool>() ? "FAIL" : "pass") << " (reference none+gd: CD x1e4 "
+              << fmt(gate["reference"]["cd"].get<double>() * 1e4) << ", F1 " << fmt(gate["reference"]["f1"].get<double>())
+              << ")";
+    for (const auto& why : gate["reasons"]) std::cout << "\n    " << why.get<std::string>();
+    std::cout << '\n';
   }
 }
 
@@ -130,6 +139,8 @@ Command add_run_command(CLI::App& app) {
               } catch (const InvalidInputError& e) {  // name the input the data error is about
                 throw InvalidInputError((o->in.empty() ? "--shape " + o->shape : o->in) + ": " + e.what());
               }
+              if (gt.mesh && report.contains("metrics") && report["metrics"].contains("cd"))
+                report["gate"] = run_gate(input, cfg, gt, report);
               report["input"] = source;
               report["config"] = config::pipeline_config_to_json(cfg);
               write_text_atomic((fs::path(o->out) / "report.json").string(), report.dump(2) + "\n");

@@ -6,6 +6,7 @@
 #include "core/io.h"
 #include "core/stopwatch.h"
 #include "eval/report.h"
+#include "eval/stage_figures.h"
 #include "pipeline/base_surface.h"
 #include "pipeline/consolidate.h"
 #include "pipeline/reconstruct.h"
@@ -48,6 +49,8 @@ ConsolidationStage run_consolidation(const PointCloud& input, const config::Pipe
   if (cm == "rfeps") {
     pipeline::ConsolidationResult r = pipeline::consolidate(input, cfg.consolidation);
     st.cloud = std::move(r.cloud);
+    st.step1_P = std::move(r.step1_points);
+    st.step1_N = std::move(r.step1_normals);
     st.times = {{"t0", r.times.t0}, {"t1", r.times.t1}, {"t2", r.times.t2}, {"t3", r.times.t3},
                 {"t4", r.times.t4}, {"t5", r.times.t5}, {"consolidation", r.times.total()}};
     st.info = {{"input_points", r.input_points}, {"edge_zone_points", r.edge_zone_points},
@@ -96,13 +99,14 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
   write_point_cloud((fs::path(out_dir) / "consolidated.ply").string(), consolidated);
 
   // --- reconstruction
-  TriangleMesh mesh;
+  TriangleMesh mesh, base_mesh;
   const std::string& rm = cfg.reconstruction_method;
   if (rm == "rpd" || rm == "rvd") {
     pipeline::ReconstructionParams rp = cfg.reconstruction;
     if (rm == "rvd") rp.power.edge_weight = rp.power.other_weight = 0;  // the paper's RVD ablation
     pipeline::ReconstructionResult r = pipeline::reconstruct(consolidated, rp);
     mesh = std::move(r.mesh);
+    if (gt && gt->mesh) base_mesh = std::move(r.base_mesh);
     write_feature_curves((fs::path(out_dir) / "feature_lines.obj").string(), r.features);
     out["times"].update({{"spr", r.spr_seconds}, {"rpd", r.rpd_seconds}, {"repair", r.repair_seconds},
                          {"feature_lines", r.feature_seconds}, {"reconstruction", r.total_seconds}});
@@ -114,6 +118,7 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     const double delta = cfg.reconstruction.resolved_delta(consolidated.P);  // as pipeline::reconstruct
     pipeline::BaseSurfaceResult b = pipeline::base_surface(consolidated, cfg.reconstruction.base, delta);
     mesh = std::move(b.mesh);
+    if (gt && gt->mesh) base_mesh = mesh;
     out["times"].update({{"spr", b.seconds}, {"reconstruction", b.seconds}});
     out["reconstruction"] = {{"removed_components", b.removed_components}, {"delta", delta}};
   } else {
@@ -139,9 +144,31 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     ri.points = (fs::path(out_dir) / "consolidated.ply").string();
     ri.features_source = gt->feature_source;
     const json rep = json::parse(eval::report_json(er, ri));
-    for (const char* k : {"schema_version", "metrics", "ceiling", "settings", "mesh_health", "flags", "edge_samples"})
+    for (const char* k : {"schema_version", "metrics", "ceiling", "settings", "mesh_health", "ground_truth_topology", "flags",
+                          "edge_samples"})
       if (rep.contains(k)) out[k] = rep[k];
     out["times"]["eval"] = sw.seconds();
+    // How far each stage is from the ground truth (eval/stage_figures.h).
+    const Stopwatch sw2;
+    const eval::StageFigures sf(*gt->mesh);
+    json stages = {{"input", sf.points(input.P, input.has_normals() ? &input.N : nullptr)}};
+    const Eigen::Index n_in = input.P.rows();
+    if (stage.step1_P.rows() == n_in) stages["step1"] = sf.points(stage.step1_P, &stage.step1_N);
+    if (consolidated.has_normals()) {
+      // rfeps: the input points (labels 0, 1) and the generated edge points (label 2) apart.
+      const Eigen::Index n_c = consolidated.has_labels() && consolidated.P.rows() >= n_in ? n_in : consolidated.P.rows();
+      const Points P0 = consolidated.P.topRows(n_c), N0 = consolidated.N.topRows(n_c);
+      stages["consolidated"] = sf.points(P0, &N0);
+      if (consolidated.P.rows() > n_c) {
+        const Points P1 = consolidated.P.bottomRows(consolidated.P.rows() - n_c);
+        const Points N1 = consolidated.N.bottomRows(consolidated.P.rows() - n_c);
+        stages["edge_points"] = sf.points(P1, &N1);
+      }
+    }
+    if (base_mesh.F.rows() > 0) stages["base_surface"] = sf.surface(base_mesh);
+    stages["units"] = "GT unit-diagonal frame; msd = mean squared distance (OCD), flipped = n . n_face < -0.5";
+    out["stages"] = stages;
+    out["times"]["stage_figures"] = sw2.seconds();
   }
   out["times"]["total"] = total.seconds();
   return out;

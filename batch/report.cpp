@@ -319,6 +319,9 @@ Report build_report(const std::vector<json>& records, const std::vector<std::str
     return detail::variant_cells(k, std::move(rest), any_robustness);
   };
 
+  // ---- Failures first: the cases a reader must look at.
+  append_failures(recs, summary, md);
+
   // ---- Consolidation: OCD / OECD by noise (tab:quantitative).
   {
     json rows = json::array();

@@ -32,6 +32,11 @@ struct Rec {
   std::map<std::string, double> metrics, ceiling;
   bool has_health = false, closed_manifold = false, single_component = false;
   double components = -1, boundary_edges = -1, nonmanifold_edges = -1;  ///< -1: not recorded
+  std::optional<long> genus;  ///< mesh_health.genus (empty: null or not recorded)
+  /// ground_truth_topology: genus (empty unless a closed 2-manifold) and resolved components
+  /// (-1: not recorded).
+  std::optional<long> gt_genus;
+  long gt_components = -1;
   double wall_s = -1;
   double consolidation_s = -1, normals_s = -1, reconstruction_s = -1;  ///< times.*, -1: not recorded
   bool consolidation_reused = false;  ///< consolidation_reuse.reused: times copied from another case
@@ -114,6 +119,11 @@ struct SectionInput {
 std::vector<std::string> variant_cols(std::vector<std::string> cols, bool any_robustness);
 /// Row cells: method, parameter set (and robustness when `any_robustness`), then `rest`.
 std::vector<std::string> variant_cells(const RowKey& k, std::vector<std::string> rest, bool any_robustness);
+
+/// The failure gate (eval/failure_gate.h) over every case with metrics, against the none+gd case
+/// of the same input (model, noise, seed, robustness; the same parameter set, else "default"):
+/// appends summary["failures"] and the Markdown section "Failures".
+void append_failures(const std::vector<Rec>& recs, json& summary, std::ostringstream& md);
 
 /// The sections after the metric tables, appended to `summary` and `md` in this order: mesh
 /// health (closed 2-manifolds by noise; per method in detail), wall times per method, failed

@@ -85,8 +85,13 @@ Rec flatten(const json& r) {
       return v && v->is_number() ? v->get<double>() : -1.0;
     };
     x.components = comps && comps->is_number() ? comps->get<double>() : -1.0;
+    if (const json* g = find(*h, "genus"); g && g->is_number_integer()) x.genus = g->get<long>();
     x.boundary_edges = count("n_boundary_edges");
     x.nonmanifold_edges = count("n_nonmanifold_edges");
+  }
+  if (const json* t = find(r, "ground_truth_topology"); t && t->is_object()) {
+    if (const json* g = find(*t, "genus"); g && g->is_number_integer()) x.gt_genus = g->get<long>();
+    if (const json* c = find(*t, "resolved_components"); c && c->is_number_integer()) x.gt_components = c->get<long>();
   }
   if (const json* w = find(r, "wall_time_s"); w && w->is_number()) x.wall_s = w->get<double>();
   if (const json* t = find(r, "times"); t && t->is_object()) {

@@ -3,6 +3,7 @@
 #include "core/errors.h"
 #include "core/knn.h"
 #include "core/log.h"
+#include "core/mesh_topology.h"
 #include "core/stopwatch.h"
 #include "eval/closest_point.h"
 
@@ -354,6 +355,34 @@ ConsolidationMetrics consolidation_metrics(const Points& P, const ClosestPointIn
   return m;
 }
 
+GtTopology gt_topology(const TriangleMesh& G, const gt::SurfaceSamples& gs, double merge_distance) {
+  GtTopology t;
+  std::vector<int> comp;
+  const MeshTopology mt = analyze_topology(G.F, G.V.rows(), &comp);
+  t.closed_manifold = mt.closed() && mt.manifold() && mt.consistently_oriented();
+  t.genus = t.closed_manifold ? mt.genus() : std::nullopt;
+  t.components = mt.edge_components;
+  t.resolved_components = t.components;
+  t.merge_distance = merge_distance;
+  if (t.components <= 1 || gs.face.size() != static_cast<std::size_t>(gs.P.rows())) return t;
+  const KdTree tree(gs.P);
+  UnionFind uf(t.components);
+  std::vector<int> idx;
+  std::vector<double> d2;
+  for (Eigen::Index i = 0; i < gs.P.rows(); ++i) {
+    const int ci = comp[static_cast<std::size_t>(gs.face[static_cast<std::size_t>(i)])];
+    if (ci < 0) continue;
+    tree.radius(gs.P.row(i).transpose(), merge_distance, idx, d2, false);
+    for (int j : idx) {
+      const int cj = comp[static_cast<std::size_t>(gs.face[static_cast<std::size_t>(j)])];
+      if (cj >= 0 && cj != ci && uf.unite(static_cast<std::size_t>(ci), static_cast<std::size_t>(cj)) &&
+          --t.resolved_components == 1)
+        return t;
+    }
+  }
+  return t;
+}
+
 EvalResult evaluate(const EvalInputs& in, const EvalParams& params) {
   params.validate();
   if (!in.gt) throw InvalidInputError("evaluate: no GT mesh given");
@@ -415,6 +444,8 @@ EvalResult evaluate(const EvalInputs& in, const EvalParams& params) {
     if (params.health)
       timed("mesh_health", [&] { res.health = mesh_health(*in.reconstruction, params.health_params); });
   }
+
+  if (params.health) timed("gt_topology", [&] { res.gt_topology = gt_topology(G, gs, params.f1_threshold); });
 
   if (params.ceiling) {
     gt::SurfaceSamples gs2;

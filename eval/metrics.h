@@ -173,6 +173,21 @@ struct EvalInputs {
   const FeatureCurves* gt_features = nullptr;    ///< GT feature curves (OECD)
 };
 
+/// Topology of the ground truth, for the failure gate (eval/failure_gate.h).
+struct GtTopology {
+  bool closed_manifold = false;   ///< closed, edge- and vertex-manifold, consistently oriented
+  std::optional<long> genus;      ///< total genus when closed_manifold
+  std::size_t components = 0;     ///< connected components (faces joined through edges)
+  /// Components after merging those whose samples come closer than `merge_distance` to each
+  /// other: a gap below the F1 threshold is one the evaluation counts as coincident surfaces, and
+  /// no sampling of the surface at the evaluated density can show it either.
+  std::size_t resolved_components = 0;
+  double merge_distance = 0;      ///< = EvalParams::f1_threshold (normalized length)
+};
+
+/// GtTopology of `G` (already normalized) from its samples `gs` (with their faces).
+GtTopology gt_topology(const TriangleMesh& G, const gt::SurfaceSamples& gs, double merge_distance);
+
 struct EvalResult {
   EvalParams params;                                  ///< the conventions used
   Similarity transform;                               ///< the normalization (fitted to the GT)
@@ -180,6 +195,7 @@ struct EvalResult {
   std::optional<ReconstructionMetrics> ceiling;         ///< with params.ceiling
   std::optional<ConsolidationMetrics> consolidation;    ///< with points
   std::optional<MeshHealth> health;                     ///< with a reconstruction and params.health
+  std::optional<GtTopology> gt_topology;                ///< with params.health
   std::vector<std::pair<std::string, double>> timings;  ///< wall seconds per stage
 };
 

@@ -136,6 +136,14 @@ std::string report_json(const EvalResult& r, const ReportInputs& in, int indent)
   j["edge_samples"] = edges;
   j["details"] = det;
   if (r.health) j["mesh_health"] = health_json(*r.health);
+  if (r.gt_topology) {
+    const GtTopology& g = *r.gt_topology;
+    j["ground_truth_topology"] = {{"closed_manifold", g.closed_manifold},
+                                  {"genus", g.genus ? json(*g.genus) : json(nullptr)},
+                                  {"components", g.components},
+                                  {"resolved_components", g.resolved_components},
+                                  {"merge_distance", g.merge_distance}};
+  }
   json t = json::object();
   for (const auto& [name, s] : r.timings) t[name] = s;
   j["timings_s"] = t;

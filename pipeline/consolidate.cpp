@@ -79,6 +79,7 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   res.parity = d.parity;
   res.denoise_iterations = d.iterations;
   res.step1_normals = d.N;
+  res.step1_points = d.P;
   report(0.45);
 
   const NormalPerturbationParams& pp = params.perturbation;
@@ -128,6 +129,7 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
     rp.P = unpermute_rows(rp.P, order);
     nr.N = unpermute_rows(nr.N, order);
     res.step1_normals = unpermute_rows(res.step1_normals, order);
+    res.step1_points = unpermute_rows(res.step1_points, order);
     std::vector<std::uint8_t> zone(ez.in_zone.size());
     for (std::size_t k = 0; k < order.size(); ++k) zone[static_cast<std::size_t>(order[k])] = ez.in_zone[k];
     ez.in_zone = std::move(zone);
@@ -162,6 +164,7 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   res.cloud.N.topRows(n) = nr.N;
   res.cloud.N.bottomRows(m) = ep.N;
   sim.invert(res.cloud.P);
+  sim.invert(res.step1_points);
   res.cloud.labels.resize(static_cast<std::size_t>(n + m));
   for (Eigen::Index i = 0; i < n; ++i)
     res.cloud.labels[static_cast<std::size_t>(i)] =

@@ -83,6 +83,7 @@ struct ConsolidationResult {
   int refine_iterations = 0;
   std::size_t flipped_normals = 0;    ///< perturbation experiments
   Points step1_normals;               ///< #P by 3 normals after step 1 (input frame), for diagnostics
+  Points step1_points;                ///< #P by 3 positions after step 1 (input frame), for diagnostics
 };
 
 /// The re-estimation after step 4 (ConsolidationParams::renormalize_after_refinement): the rows of

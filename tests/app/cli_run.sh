@@ -28,4 +28,24 @@ if "$rfeps" run --in five.ply --out fresh 2> /dev/null; then fail "five points a
 for f in report.json gt.ply gt_features.obj input.ply consolidated.ply mesh.ply feature_lines.obj; do
   [ -s "ok/$f" ] || fail "missing ok/$f"
 done
+# With a ground truth the report has the failure gate's verdict against none+gd on the same
+# input, and the stage figures; the summary prints the verdict.
+"$rfeps" run --shape cube --n 3000 --noise 0 --seed 1 --out gated > out.txt
+grep -q "failure gate: " out.txt || fail "no verdict printed"
+python3 - gated/report.json <<'PY' || fail "gate or stages missing from report.json"
+import json, sys
+r = json.load(open(sys.argv[1]))
+g = r["gate"]
+assert g["reference"]["method"] == "none+gd" and 0 < g["reference"]["f1"] <= 1 and g["reference"]["cd"] > 0, g
+assert isinstance(g["failed"], bool) and isinstance(g["reasons"], list) and g["failed"] == (len(g["reasons"]) > 0), g
+assert g["checked"]["cd"] and g["checked"]["f1"], g
+t = r["ground_truth_topology"]
+assert t["closed_manifold"] and t["genus"] == 0 and t["components"] == 1 and t["resolved_components"] == 1, t
+s = r["stages"]
+for k in ("input", "step1", "consolidated", "edge_points", "base_surface"):
+    assert k in s, k
+assert s["input"]["points"] == 3000 and s["input"]["msd"] < 1e-20, s["input"]  # clean samples lie on the cube
+assert s["consolidated"]["points"] == 3000 and 0 <= s["consolidated"]["flipped"] <= 1, s["consolidated"]
+assert s["base_surface"]["cd"] > 0 and 0 <= s["base_surface"]["far_fraction"] <= 1, s["base_surface"]
+PY
 echo "cli_run: OK"

@@ -389,5 +389,79 @@ TEST(Report, PaperLayoutNeedsTwoMethodsAndTheDefaultSet) {
   EXPECT_EQ(rep2.summary["paper_noisefree"]["by_noise"][0]["rows"].size(), 4u);
 }
 
+/// A gated case: model, noise, method ("rfeps+rpd", "none+gd", ...), CD, F1, the mesh's genus and
+/// components, and the ground truth's (genus, resolved components).
+json gate_record(const std::string& model, double noise, const std::string& method, double cd, double f1, int genus,
+                 int comps, int gt_genus = 0, int gt_comps = 1, double ceiling_f1 = 0.85,
+                 const std::string& set = "default") {
+  const std::string cons = method.substr(0, method.find('+')), recon = method.substr(method.find('+') + 1);
+  json r = {{"schema_version", 1},
+            {"id", model + "/noise" + format_number(noise) + "/seed1/" + set + "/" + method},
+            {"hash", "0123456789abcdef"},
+            {"status", "ok"},
+            {"parameters",
+             {{"model", {{"name", model}, {"kind", "mesh"}}},
+              {"noise", noise},
+              {"seed", 1},
+              {"parameter_set", set},
+              {"robustness", ""},
+              {"method", {{"consolidation", cons}, {"reconstruction", recon}}}}},
+            {"metrics", {{"cd", cd}, {"f1", f1}}},
+            {"ceiling", {{"cd", 1e-5}, {"f1", ceiling_f1}}},
+            {"mesh_health", {{"closed", true}, {"manifold", true}, {"n_components", comps}, {"genus", genus}}},
+            {"ground_truth_topology", {{"genus", gt_genus}, {"resolved_components", gt_comps}}}};
+  if (genus < 0) r["mesh_health"]["genus"] = nullptr;
+  return r;
+}
+
+TEST(Report, FailuresGateEveryCaseAgainstNoneGdOfTheSameInput) {
+  std::vector<json> recs = {
+      gate_record("a", 0.005, "none+gd", 4e-5, 0.40, -1, 20),
+      gate_record("a", 0.005, "rfeps+rpd", 9e-5, 0.60, 0, 1),    // CD > 2 x 4e-5 and > 1.5 x 1e-5: fails
+      gate_record("a", 0.005, "rfeps+rpd", 7e-5, 0.60, 0, 1, 0, 1, 0.85, "wide"),  // reference of "default": passes
+      gate_record("a", 0, "none+gd", 1e-5, 0.90, -1, 3),
+      gate_record("a", 0, "rfeps+rpd", 1.2e-5, 0.84, 0, 1),     // F1 0.06 below: fails
+      gate_record("b", 0, "none+gd", 1e-5, 0.90, -1, 3),
+      gate_record("b", 0, "rfeps+rpd", 1.1e-5, 0.88, 2, 1),     // genus 2, GT 0: fails
+      gate_record("c", 0, "rfeps+rpd", 1.1e-5, 0.88, 2, 1, 0, 1, 0.7),  // no reference, ceiling F1 < 0.8: passes
+      gate_record("d", 0, "rfeps+rpd", 1.1e-5, 0.88, 0, 2, 0, 2)};      // components as resolved: passes
+  json crashed = gate_record("c", 0.005, "rfeps+rpd", 0, 0, 0, 1);
+  crashed["status"] = "failed";
+  crashed["error"] = "boom";
+  crashed.erase("metrics");
+  recs.push_back(crashed);
+  const Report rep = build_report(recs, {});
+  const json& f = rep.summary["failures"];
+  EXPECT_EQ(f["reference"], "none+gd");
+  EXPECT_EQ(f["reference_cases"], 3);
+  std::vector<std::string> ids;
+  for (const json& c : f["cases"]) ids.push_back(c["id"].get<std::string>());
+  // In the experiment's order: model, then noise.
+  EXPECT_EQ(ids, (std::vector<std::string>{"a/noise0/seed1/default/rfeps+rpd", "a/noise0.005/seed1/default/rfeps+rpd",
+                                           "b/noise0/seed1/default/rfeps+rpd", "c/noise0.005/seed1/default/rfeps+rpd"}));
+  EXPECT_EQ(f["cases"][0]["reasons"][0].get<std::string>().rfind("f1:", 0), 0u);
+  EXPECT_EQ(f["cases"][1]["reasons"][0].get<std::string>().rfind("cd:", 0), 0u);
+  EXPECT_EQ(f["cases"][1]["reference"]["id"], "a/noise0.005/seed1/default/none+gd");
+  EXPECT_EQ(f["cases"][2]["reasons"][0].get<std::string>().rfind("genus:", 0), 0u);
+  EXPECT_EQ(f["cases"][3]["reasons"][0], "error: boom");
+  // Counts per method row and noise level: rfeps+rpd default has 6 cases, 5 of them checked (c at
+  // noise 0 has neither a reference nor a ceiling F1 of 0.8), 4 failed.
+  ASSERT_EQ(f["by_method"].size(), 2u);
+  EXPECT_EQ(f["by_method"][0]["method"], "rfeps+rpd");
+  EXPECT_EQ(f["by_method"][0]["parameter_set"], "default");
+  EXPECT_EQ(f["by_method"][0]["cases"], 6);
+  EXPECT_EQ(f["by_method"][0]["checked"], 5);
+  EXPECT_EQ(f["by_method"][0]["failed"], 4);
+  EXPECT_EQ(f["by_method"][1]["parameter_set"], "wide");
+  EXPECT_EQ(f["by_method"][1]["failed"], 0);
+  // The Markdown section comes first, before the metric tables.
+  const std::size_t fpos = rep.markdown.find("## Failures");
+  ASSERT_NE(fpos, std::string::npos);
+  EXPECT_LT(fpos, rep.markdown.find("## Consolidation"));
+  expect_contains(rep.markdown, "| rfeps+rpd | default | 2/3 | 2/2 | 4/5 |");
+  expect_contains(rep.markdown, "| b/noise0/seed1/default/rfeps+rpd | 0.110 (0.100) | 0.880 (0.900) | 2 (0) | 1 (1) | "
+                                "genus: 2, ground truth 0 |");
+}
+
 }  // namespace
 }  // namespace rfeps::batch

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <map>
 
 namespace rfeps::batch {
@@ -73,6 +74,12 @@ TEST(ShippedConfigs, ExperimentsParseAndExpand) {
             path_patch(resolve_parameter_path("consolidation.denoise.patch_orientation.parity.thin_sheets"), false));
   EXPECT_EQ(expand_cases(smoke, parity).size(), 2u * 4u * 3u);  // default + no_parity + no_thin_sheets
 
+  const Experiment rob = load_experiment(kConfigs + "experiments/robustness.json");
+  ASSERT_EQ(rob.methods.size(), 2u);
+  EXPECT_EQ(rob.methods[1].consolidation, "none");  // the failure gate's reference, none+gd
+  EXPECT_EQ(rob.methods[1].reconstruction, "gd");
+  EXPECT_EQ(expand_cases(smoke, rob).size(), 2u * 4u * 2u);
+
   const Experiment sm = load_experiment(kConfigs + "experiments/smoke.json");
   EXPECT_EQ(sm.n_points, 10000u);
   const std::vector<Case> cases = expand_cases(smoke, sm);
@@ -97,6 +104,21 @@ TEST(ShippedConfigs, PipelineConfigsParseToTheirStatedValues) {
   EXPECT_EQ(step1.consolidation.denoise.orientation, pipeline::NormalOrientation::Mst);
   EXPECT_EQ(step1.consolidation.denoise.max_offset_noise, 0.0);
   EXPECT_EQ(fixed.consolidation.refine_points.max_iterations, pipeline::RefinePointsParams().max_iterations);
+}
+
+TEST(ShippedConfigs, DevelopmentHalvesAreDisjointAndCoverTheDevelopmentModels) {
+  // The manifests name files outside a user's clone (../shared/data/abc-dev, data/cgal): read
+  // them as JSON, not through load_manifest, which checks that every file exists.
+  std::map<std::string, int> seen;
+  for (const char* half : {"dev_tuning", "dev_validation"}) {
+    std::ifstream f(kConfigs + "datasets/" + half + ".json");
+    const nlohmann::json j = nlohmann::json::parse(f);
+    EXPECT_EQ(j["models"].size(), 20u) << half;
+    for (const auto& m : j["models"]) ++seen[m["name"].get<std::string>()];
+  }
+  EXPECT_EQ(seen.size(), 40u);
+  for (const auto& [name, n] : seen) EXPECT_EQ(n, 1) << name << " is in both halves";
+  for (const char* m : {"cube", "block", "fandisk", "rotor", "abc1", "abc9", "turbine", "wedge150"}) EXPECT_EQ(seen.count(m), 1u) << m;
 }
 
 TEST(ShippedConfigs, CgalManifestNeedsTheExtractedMeshes) {

@@ -1,0 +1,58 @@
+#include "app/gate.h"
+
+#include "baselines/registry.h"
+#include "core/stopwatch.h"
+#include "eval/failure_gate.h"
+#include "eval/metrics.h"
+
+namespace rfeps::app {
+
+using nlohmann::json;
+
+namespace {
+std::optional<double> num(const json& j, const char* a, const char* b) {
+  if (!j.contains(a) || !j[a].is_object() || !j[a].contains(b) || !j[a][b].is_number()) return std::nullopt;
+  return j[a][b].get<double>();
+}
+std::optional<long> integer(const json& j, const char* a, const char* b) {
+  if (!j.contains(a) || !j[a].is_object() || !j[a].contains(b) || !j[a][b].is_number_integer()) return std::nullopt;
+  return j[a][b].get<long>();
+}
+}  // namespace
+
+json run_gate(const PointCloud& input, const config::PipelineConfig& cfg, const GroundTruthRef& gt,
+              const json& report) {
+  const Stopwatch sw;
+  config::PipelineConfig ref_cfg = cfg;
+  ref_cfg.consolidation_method = "none";
+  ref_cfg.reconstruction_method = "gd";
+  const ConsolidationStage st = run_consolidation(input, ref_cfg);
+  const baselines::MethodRegistry registry = baselines::MethodRegistry::with_baselines();
+  const TriangleMesh mesh = registry.reconstruction("gd", json::object(), "gate reference")(st.cloud).mesh;
+  eval::EvalParams ep = cfg.evaluation;
+  ep.ceiling = false;
+  ep.health = false;
+  eval::EvalInputs ei;
+  ei.gt = gt.mesh;
+  ei.reconstruction = &mesh;
+  const eval::EvalResult er = eval::evaluate(ei, ep);
+
+  eval::GateInput in;
+  in.cd = num(report, "metrics", "cd").value_or(0);
+  in.f1 = num(report, "metrics", "f1").value_or(0);
+  in.genus = integer(report, "mesh_health", "genus");
+  in.components = integer(report, "mesh_health", "n_components");
+  in.ref_cd = er.reconstruction->cd;
+  in.ref_f1 = er.reconstruction->f1;
+  in.ceiling_cd = num(report, "ceiling", "cd");
+  in.ceiling_f1 = num(report, "ceiling", "f1");
+  in.gt_genus = integer(report, "ground_truth_topology", "genus");
+  in.gt_components = integer(report, "ground_truth_topology", "resolved_components");
+  const eval::GateVerdict v = eval::failure_gate(in);
+  return {{"reference", {{"method", "none+gd"}, {"cd", *in.ref_cd}, {"f1", *in.ref_f1}, {"seconds", sw.seconds()}}},
+          {"failed", v.failed},
+          {"reasons", v.reasons},
+          {"checked", {{"cd", v.cd_checked}, {"f1", v.f1_checked}, {"topology", v.topology_checked}}}};
+}
+
+}  // namespace rfeps::app
