@@ -167,7 +167,7 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     }
     if (base_mesh.F.rows() > 0) stages["base_surface"] = sf.surface(base_mesh);
     stages["units"] = "GT unit-diagonal frame; msd = mean squared distance (OCD), flipped = n . n_face < -0.5";
-    out["stages"] = stages;
+    out["stage_figures"] = stages;
     out["times"]["stage_figures"] = sw2.seconds();
   }
   out["times"]["total"] = total.seconds();

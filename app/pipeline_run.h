@@ -37,7 +37,7 @@ struct ConsolidationStage {
   PointCloud cloud;      ///< consolidated points (labels for rfeps), with PCA normals when the method gives none
   nlohmann::json times;  ///< seconds: t0..t5 (rfeps), `consolidation` (the method), `normals` (when estimated)
   nlohmann::json info;   ///< the report's `consolidation` object (counts, delta, ...)
-  Points step1_P, step1_N;  ///< rfeps: positions and normals after step 1 (for the `stages` figures)
+  Points step1_P, step1_N;  ///< rfeps: positions and normals after step 1 (for the `stage_figures`)
 };
 
 /// Runs the consolidation method of `cfg` on `input` (rfeps: pipeline::consolidate; "none": the
@@ -52,7 +52,7 @@ ConsolidationStage run_consolidation(const PointCloud& input, const config::Pipe
 /// (seconds per stage: t0..t5 for rfeps consolidation, spr, rpd, repair, eval, total),
 /// `consolidation` (counts, delta), `reconstruction` (counts, repair, valid) and, with a ground
 /// truth, the evaluation keys of eval/REPORT_SCHEMA.md (`metrics`, `ceiling`, `settings`,
-/// `mesh_health`, `ground_truth_topology`, `flags`, `edge_samples`) and `stages` (how far each
+/// `mesh_health`, `ground_truth_topology`, `flags`, `edge_samples`) and `stage_figures` (how far each
 /// stage is from the ground truth, eval/stage_figures.h: `input`, `step1`, `consolidated` (the
 /// input points after step 4), `edge_points`, `base_surface` (rpd/rvd/spr)). Throws on invalid
 /// input or an unknown method.

@@ -1,6 +1,6 @@
 #pragma once
 /// \file stage_figures.h
-/// How far each stage of a run is from the ground truth (the reports' `stages` object): the
+/// How far each stage of a run is from the ground truth (the reports' `stage_figures` object): the
 /// point sets of steps 1-5 against the GT surface (mean squared exact distance, as OCD, and the
 /// fraction of normals that oppose the nearest GT face), and the step-6 base surface against the
 /// GT (both one-way mean squared distances). Lengths in the GT's unit-diagonal frame (METRICS.md).

@@ -41,7 +41,7 @@ assert isinstance(g["failed"], bool) and isinstance(g["reasons"], list) and g["f
 assert g["checked"]["cd"] and g["checked"]["f1"], g
 t = r["ground_truth_topology"]
 assert t["closed_manifold"] and t["genus"] == 0 and t["components"] == 1 and t["resolved_components"] == 1, t
-s = r["stages"]
+s = r["stage_figures"]
 for k in ("input", "step1", "consolidated", "edge_points", "base_surface"):
     assert k in s, k
 assert s["input"]["points"] == 3000 and s["input"]["msd"] < 1e-20, s["input"]  # clean samples lie on the cube
