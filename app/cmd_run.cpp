@@ -133,6 +133,8 @@ Command add_run_command(CLI::App& app) {
                 }
               }
               write_point_cloud((fs::path(o->out) / "input.ply").string(), input);
+              // The failure gate's reference first (app/gate.h says why).
+              const nlohmann::json reference = gt.mesh ? gate_reference(input, cfg, gt) : nlohmann::json();
               nlohmann::json report;
               try {
                 report = run_pipeline(input, cfg, gt.mesh ? &gt : nullptr, o->out);
@@ -140,7 +142,7 @@ Command add_run_command(CLI::App& app) {
                 throw InvalidInputError((o->in.empty() ? "--shape " + o->shape : o->in) + ": " + e.what());
               }
               if (gt.mesh && report.contains("metrics") && report["metrics"].contains("cd"))
-                report["gate"] = run_gate(input, cfg, gt, report);
+                report["gate"] = gate_verdict(report, reference);
               report["input"] = source;
               report["config"] = config::pipeline_config_to_json(cfg);
               write_text_atomic((fs::path(o->out) / "report.json").string(), report.dump(2) + "\n");

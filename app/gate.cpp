@@ -20,8 +20,7 @@ std::optional<long> integer(const json& j, const char* a, const char* b) {
 }
 }  // namespace
 
-json run_gate(const PointCloud& input, const config::PipelineConfig& cfg, const GroundTruthRef& gt,
-              const json& report) {
+json gate_reference(const PointCloud& input, const config::PipelineConfig& cfg, const GroundTruthRef& gt) {
   const Stopwatch sw;
   config::PipelineConfig ref_cfg = cfg;
   ref_cfg.consolidation_method = "none";
@@ -36,20 +35,23 @@ json run_gate(const PointCloud& input, const config::PipelineConfig& cfg, const 
   ei.gt = gt.mesh;
   ei.reconstruction = &mesh;
   const eval::EvalResult er = eval::evaluate(ei, ep);
+  return {{"method", "none+gd"}, {"cd", er.reconstruction->cd}, {"f1", er.reconstruction->f1}, {"seconds", sw.seconds()}};
+}
 
+json gate_verdict(const json& report, const json& reference) {
   eval::GateInput in;
   in.cd = num(report, "metrics", "cd").value_or(0);
   in.f1 = num(report, "metrics", "f1").value_or(0);
   in.genus = integer(report, "mesh_health", "genus");
   in.components = integer(report, "mesh_health", "n_components");
-  in.ref_cd = er.reconstruction->cd;
-  in.ref_f1 = er.reconstruction->f1;
+  in.ref_cd = reference.at("cd").get<double>();
+  in.ref_f1 = reference.at("f1").get<double>();
   in.ceiling_cd = num(report, "ceiling", "cd");
   in.ceiling_f1 = num(report, "ceiling", "f1");
   in.gt_genus = integer(report, "ground_truth_topology", "genus");
   in.gt_components = integer(report, "ground_truth_topology", "resolved_components");
   const eval::GateVerdict v = eval::failure_gate(in);
-  return {{"reference", {{"method", "none+gd"}, {"cd", *in.ref_cd}, {"f1", *in.ref_f1}, {"seconds", sw.seconds()}}},
+  return {{"reference", reference},
           {"failed", v.failed},
           {"reasons", v.reasons},
           {"checked", {{"cd", v.cd_checked}, {"f1", v.f1_checked}, {"topology", v.topology_checked}}}};

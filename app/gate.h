@@ -12,11 +12,16 @@
 namespace rfeps::app {
 
 /// Runs none+gd on `input` (positions only; PCA + consistently oriented normals, as in a batch)
-/// and evaluates it against `gt` with the conventions of `cfg.evaluation` (no ceiling, no health),
-/// then applies the gate to `report` (a run_pipeline report with `metrics`, `ceiling`,
-/// `mesh_health` and `ground_truth_topology`). Returns {"reference": {"method", "cd", "f1",
-/// "seconds"}, "failed", "reasons", "checked": {"cd", "f1", "topology"}}.
-nlohmann::json run_gate(const PointCloud& input, const config::PipelineConfig& cfg, const GroundTruthRef& gt,
-                        const nlohmann::json& report);
+/// and evaluates it against `gt` with the conventions of `cfg.evaluation` (no ceiling, no
+/// health). Returns {"method": "none+gd", "cd", "f1", "seconds"}. Call it before the pipeline:
+/// CGAL's advancing front breaks some ties by handle addresses, and after the multi-threaded
+/// stages of a run the heap is laid out differently from run to run (measured on abc9 at 0.5%:
+/// CD x1e4 0.489-0.501 and once 2.10 after the pipeline, 0.491-0.492 every time before it).
+nlohmann::json gate_reference(const PointCloud& input, const config::PipelineConfig& cfg, const GroundTruthRef& gt);
+
+/// The gate's verdict on `report` (a run_pipeline report with `metrics`, `ceiling`, `mesh_health`
+/// and `ground_truth_topology`) against `reference` (gate_reference). Returns {"reference",
+/// "failed", "reasons", "checked": {"cd", "f1", "topology"}}.
+nlohmann::json gate_verdict(const nlohmann::json& report, const nlohmann::json& reference);
 
 }  // namespace rfeps::app
