@@ -49,7 +49,8 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// (denoise.patch_orientation.parity, pipeline/ray_parity.h).
 /// 10: ... and signs the points of thin sheets, which the rays cannot decide, by their side of the
 /// local mid-surface (parity.thin_sheets, pipeline/ray_parity.h).
-inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-10";
+/// 11: the robustness issue (20): edge points stay in their ball (edge_points.max_shift 1 r), ...
+inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-11";
 /// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
 /// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of
 /// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before.

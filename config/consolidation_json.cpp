@@ -91,15 +91,10 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
         q.integer("min_decided", pp.min_decided);
         q.number("min_decided_fraction", pp.min_decided_fraction);
         q.boolean("thin_sheets", pp.thin_sheets);
-        q.number("thin_angle_deg", pp.thin_angle_deg);
-        q.number("thin_spread_ratio", pp.thin_spread_ratio);
-        q.number("thin_min_excess", pp.thin_min_excess);
-        q.integer("thin_smoothing_passes", pp.thin_smoothing_passes);
-        q.number("thin_radius", pp.thin_radius);
-        q.number("thin_separation", pp.thin_separation);
       });
     });
     s.boolean("sharp_normals", p.denoise.sharp_normals);
+    s.boolean("side_aware", p.denoise.side_aware);
     s.number("sharp_curvature_f", p.denoise.sharp_curvature_f);
     s.number("filter_angle_deg", p.denoise.filter_angle_deg);
     s.number("max_offset_noise", p.denoise.max_offset_noise);
@@ -116,6 +111,7 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
     s.number("angle_deg", p.edge_zone.angle_deg);
     s.number("cost_threshold", p.edge_zone.cost_threshold);
     s.boolean("corner_targets", p.edge_zone.corner_targets);
+    s.boolean("faces_meet", p.edge_zone.faces_meet);
     s.number("corner_max_angle_deg", p.edge_zone.corner_max_angle_deg);
     s.enumeration("cost", p.edge_zone.cost, kZoneCost);
     s.integer("max_iterations", p.edge_zone.max_iterations);

@@ -19,7 +19,7 @@
 ///                               "refit_near_zone": false, "refit_iterations": 2, "refit_angle_deg": 30},
 ///     "refine_points": {"scope": "near_edge_zone"|"edge_zone"|"all", "angle_deg": 30,
 ///                       "max_iterations": 30, "relative_tolerance": 1e-5, "memory": 6},
-///     "edge_points": {"mu": 0.01, "max_shift": 0, "min_other_side": 1, "other_side_angle_deg": 30,
+///     "edge_points": {"mu": 0.01, "max_shift": 1, "min_other_side": 1, "other_side_angle_deg": 30,
 ///                     "fill_gap_length": 10, "fill_spacing": 1.4, "fill_angle_deg": 10,
 ///                     "fill_residual_factor": 3, "fill_residual_floor": 0.05},
 ///     "perturbation": {"stage": "none"|"before_edge_zone"|"before_edge_points",

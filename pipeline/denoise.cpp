@@ -6,6 +6,7 @@
 
 #include "pipeline/lbfgs_minimize.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -37,7 +38,8 @@ void DenoiseParams::validate() const {
 }
 
 DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, double delta,
-                                   const DenoiseParams& params, const Points* filter_normals)
+                                   const DenoiseParams& params, const Points* filter_normals,
+                                   const std::vector<std::uint8_t>* two_sheets)
     : P_(P), nb_(nb), delta_(delta), params_(params) {
   if (nb.size() != static_cast<std::size_t>(P.rows()))
     throw InvalidInputError("denoise: the neighbourhoods do not match the points");
@@ -60,12 +62,18 @@ DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, do
     if (!filter_normals) own = sharp_pca_normals(P, nb);
     const Points& S = filter_normals ? *filter_normals : own;
     if (S.rows() != n) throw InvalidInputError("denoise: one filter normal per point is needed");
+    if (two_sheets && two_sheets->size() != static_cast<std::size_t>(n))
+      throw InvalidInputError("denoise: one two-sheet flag per point is needed");
     const double c = filter_cosine(params);
 #pragma omp parallel for schedule(static)
     for (Eigen::Index i = 0; i < n; ++i) {
       const auto s = static_cast<std::size_t>(i);
-      for (std::size_t e = nb.offset[s]; e < nb.offset[s + 1]; ++e)
-        keep_[e] = std::abs(S.row(i).dot(S.row(static_cast<Eigen::Index>(nb.index[e])))) >= c ? 1 : 0;
+      for (std::size_t e = nb.offset[s]; e < nb.offset[s + 1]; ++e) {
+        const int j = nb.index[e];
+        const double d = S.row(i).dot(S.row(j));
+        const bool oriented = two_sheets && ((*two_sheets)[s] || (*two_sheets)[static_cast<std::size_t>(j)]);
+        keep_[e] = (oriented ? d : std::abs(d)) >= c ? 1 : 0;
+      }
     }
   }
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -287,6 +295,35 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
         res.N = std::move(S);
       } else {
         res.N = std::move(po.reference);
+      }
+    }
+    if (params.side_aware && params.filter_angle_deg > 0 && params.max_iterations > 0) {
+      // side_aware (our deviation): the same solve again from the input positions, with the
+      // first solve's filter normals N signed like the oriented result and, between two points of
+      // two-sheet regions, the test on oriented normals, so that the sheets of a thin wall stay
+      // apart. Without such points the first solve stands.
+      Points F = N;
+      orient_normals_like(res.N, F);
+      const bool opposite = std::find(po.two_sheets.begin(), po.two_sheets.end(), 1) != po.two_sheets.end();
+      if (opposite) {
+        DenoiseObjective o2(P, nb, delta, params, &F, &po.two_sheets);
+        x = o2.initial_x(F);
+        double f2 = 0;
+        const detail::LbfgsOutcome lo2 = minimize(o2, x, params, f2);
+        res.iterations += lo2.iterations;
+        res.objective_final = lo2.objective_final;
+        Points N2;
+        o2.decode(x, res.P, N2);
+        for (Eigen::Index i = 0; i < P.rows(); ++i)
+          if (N2.row(i).dot(F.row(i)) < 0) x(3 * i) = -x(3 * i);  // offsets follow the normals' sign
+        if (params.sharp_normals) {
+          Points S2 = sharp_pca_normals(res.P, nb, params.sharp_curvature_f);
+          orient_normals_like(res.N, S2);
+          res.N = std::move(S2);
+        } else {
+          orient_normals_like(F, N2);
+          res.N = std::move(N2);
+        }
       }
     }
   } else {

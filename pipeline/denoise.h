@@ -138,6 +138,20 @@ struct DenoiseParams {
   /// EF1 0.703 -> 0.711, F1 0.850 -> 0.847, CD x1e4 0.116 -> 0.210 (rotor 0.33 -> 1.44, wedge150
   /// 0.23 -> 0.45: the two models whose step-1 orientation fails either way).
   double max_offset_noise = 6.0;
+  /// Side-aware neighbourhoods (our deviation, rfeps-consolidation-11; false = the filter on normal
+  /// lines above, as before). The filter of filter_angle_deg compares unoriented normal lines, so
+  /// the two sheets of a wall thinner than the ball (or the two sides of a narrow slot), whose
+  /// lines are parallel, enter each other's M_i, and eq:denoise_init pulls them onto their common
+  /// mid-surface: a thin-walled part comes out as a solid. With side_aware, where the orientation
+  /// found two sheets (PatchOrientationResult::two_sheets, step 3c), eq:denoise_init is solved
+  /// again from the input positions with the same filter normals, signed as oriented, and between
+  /// two such points the test on oriented normals, n_i . n_j >= cos(filter_angle_deg), which
+  /// keeps the sheets apart (their normals are opposite). Elsewhere the test stays on the lines:
+  /// a point whose sign alone is wrong (a few percent at 0.5% noise, near edges) would otherwise
+  /// leave its neighbours' M_i and keep its noisy input position (measured at 0.25% noise, EF1
+  /// lbracket 0.772 -> 0.696, wedge60 0.654 -> 0.528 with the oriented test everywhere). Without
+  /// two-sheet points the second solve is skipped. Only with the Patches orientation.
+  bool side_aware = true;
   /// L-BFGS iteration cap (0 = no optimization: PCA normals only). The paper gives no count.
   /// Measured on the 50K cube/block at 0.5% noise (default scaling): 10 iterations give a lower
   /// mean squared distance to the surface than 40 (3.83e-5 vs 4.16e-5 on the cube, 2.99e-5 vs
@@ -174,10 +188,13 @@ struct DenoiseResult {
 /// `P`: #P by 3 positions; `nb`: neighbourhoods of P (kept fixed during the optimization).
 class DenoiseObjective {
  public:
-  /// `filter_normals` (#P by 3, unoriented) are the normals of the filter_angle_deg test; when
-  /// null and the filter is on, sharp_pca_normals(P, nb) are used. Read in the constructor only.
+  /// `filter_normals` (#P by 3) are the normals of the filter_angle_deg test, |n_i . n_j| >=
+  /// cos(filter_angle_deg); when null and the filter is on, sharp_pca_normals(P, nb) are used.
+  /// `two_sheets` (#P, or null): between two points marked there the test is on the oriented
+  /// filter normals, n_i . n_j >= cos(filter_angle_deg) (DenoiseParams::side_aware). Read in the
+  /// constructor only.
   DenoiseObjective(const Points& P, const Neighbourhoods& nb, double delta, const DenoiseParams& params,
-                   const Points* filter_normals = nullptr);
+                   const Points* filter_normals = nullptr, const std::vector<std::uint8_t>* two_sheets = nullptr);
   /// f(x); when `grad` is non-null it receives df/dx (resized to 3 #P).
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd* grad);
   /// x for eps = 0 and the given unit normals (#P by 3).

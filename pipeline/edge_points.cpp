@@ -14,7 +14,7 @@ namespace rfeps::pipeline {
 
 void EdgePointsParams::validate() const {
   if (!(mu > 0) || !std::isfinite(mu)) throw InvalidInputError("edge_points.mu must be finite and > 0");
-  if (!(max_shift >= 0) || !std::isfinite(max_shift)) throw InvalidInputError("edge_points.max_shift must be >= 0");
+  if (!(max_shift >= 0) || !std::isfinite(max_shift)) throw InvalidInputError("edge_points.max_shift must be >= 0 (units of the ball radius r; 0 = off)");
   if (min_other_side < 0) throw InvalidInputError("edge_points.min_other_side must be >= 0");
   if (!(other_side_angle_deg > 0 && other_side_angle_deg < 180))
     throw InvalidInputError("edge_points.other_side_angle_deg must be in (0,180)");
@@ -108,7 +108,7 @@ Eigen::Vector3d solve_edge_point(const Eigen::Vector3d& p, const std::vector<Eig
 }
 
 EdgePointsResult generate_edge_points(const Points& P, const Points& N, const Neighbourhoods& nb,
-                                      const std::vector<std::uint8_t>& in_zone, double delta,
+                                      const std::vector<std::uint8_t>& in_zone, double r,
                                       const EdgePointsParams& params) {
   params.validate();
   const Eigen::Index n = P.rows();
@@ -120,7 +120,7 @@ EdgePointsResult generate_edge_points(const Points& P, const Points& N, const Ne
   const Eigen::Index m = static_cast<Eigen::Index>(src.size());
   Points Z(m, 3);
   std::vector<char> keep(src.size(), 1);
-  const double max_shift = params.max_shift * delta;
+  const double max_shift = params.max_shift * r;
   const double cos_other = std::cos(params.other_side_angle_deg * 3.14159265358979323846 / 180.0);
 #pragma omp parallel for schedule(static)
   for (Eigen::Index t = 0; t < m; ++t) {
@@ -334,7 +334,7 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
 EdgePointsResult edge_points_step(const Points& P, const Points& N, const Neighbourhoods& nb,
                                   const std::vector<std::uint8_t>& in_zone, double delta, double r,
                                   const EdgePointsParams& params) {
-  EdgePointsResult ep = generate_edge_points(P, N, nb, in_zone, delta, params);
+  EdgePointsResult ep = generate_edge_points(P, N, nb, in_zone, r, params);
   fill_edge_gaps(ep, P, N, nb, delta, r, params);
   return ep;
 }

@@ -44,9 +44,15 @@ struct EdgePointsParams {
   EdgePointSolve solve = EdgePointSolve::Exact;  ///< see EdgePointSolve (paper: Exact)
   /// Relative eigenvalue threshold of EdgePointSolve::Truncated, in (0,1).
   double truncation = 0.05;
-  /// Generated points farther than this from their source p_i (units of delta) are dropped.
-  /// 0 disables the test (paper: no such test).
-  double max_shift = 0.0;
+  /// Generated points farther than this from their source p_i (units of the ball radius r) are
+  /// dropped (our deviation; 0 = the paper, which has no such test). The planes of equa:6 are
+  /// those of Neigh(p_i), an r-ball: a solution outside it extrapolates them, and where they are
+  /// nearly parallel (the two sides of a slot or of a thin slab, a shallow crease under noise) it
+  /// lies arbitrarily far off, where the restricted diagram then connects it to the surface.
+  /// Default 1 (the ball) since rfeps-consolidation-11. Measured (50K, seed 1, RFEPS + RPD, issue
+  /// 20's ABC parts), off -> 3 delta: abc5 at 0.5% noise CD x1e4 79.7 -> 0.37, F1 0.54 -> 0.69; clean
+  /// abc9 CD 0.34 -> 0.13, genus 11 -> 0 (GT 0); clean abc8 CD 0.50 -> 0.14.
+  double max_shift = 1.0;
   /// A point generates an edge point only when at least this many of its neighbours have normals
   /// more than `other_side_angle_deg` away from its own (our deviation; 0 = the paper): with no
   /// neighbour on another face the planes of equa:6 coincide and z_i stays where p_i is, which
@@ -127,10 +133,10 @@ Eigen::Vector3d solve_edge_point_truncated(const Eigen::Vector3d& p, const std::
                                            const std::vector<Eigen::Vector3d>& Nj, double mu, double truncation);
 
 /// Step 5 on every point with in_zone[i] != 0. `P`, `N`: #P by 3; `nb`: neighbourhoods;
-/// `delta` only for max_shift. Output in increasing source index (independent of threads).
+/// `r` (the ball radius) only for max_shift. Output in increasing source index (independent of threads).
 /// Throws InvalidInputError on invalid parameters or mismatched sizes.
 EdgePointsResult generate_edge_points(const Points& P, const Points& N, const Neighbourhoods& nb,
-                                      const std::vector<std::uint8_t>& in_zone, double delta,
+                                      const std::vector<std::uint8_t>& in_zone, double r,
                                       const EdgePointsParams& params);
 
 /// Gap filling (EdgePointsParams::fill_gap_length > 0), applied to the result of

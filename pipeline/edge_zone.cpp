@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 namespace rfeps::pipeline {
@@ -134,6 +135,30 @@ bool corner_fit(const std::vector<Eigen::Vector3d>& normals, const std::vector<d
   return (params.cost == EdgeZoneCost::WeightedMean ? f / w : f) <= params.cost_threshold;
 }
 
+// EdgeZoneParams::faces_meet: the distance from p to the line where the planes of the two targets
+// meet, each plane through the weighted centroid of the points it explains; +infinity for
+// parallel planes.
+double distance_to_crease(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& pos,
+                          const std::vector<double>& weights, const TwoTargetFit& fit) {
+  Eigen::Vector3d c1 = Eigen::Vector3d::Zero(), c2 = Eigen::Vector3d::Zero();
+  double w1 = 0, w2 = 0;
+  for (std::size_t j = 0; j < pos.size(); ++j) {
+    c1 += weights[j] * fit.lambda[j] * pos[j];
+    c2 += weights[j] * (1 - fit.lambda[j]) * pos[j];
+    w1 += weights[j] * fit.lambda[j];
+    w2 += weights[j] * (1 - fit.lambda[j]);
+  }
+  if (!(w1 > 0 && w2 > 0)) return std::numeric_limits<double>::infinity();
+  c1 /= w1;
+  c2 /= w2;
+  // The point x = p + a n1 + b n2 of the line nearest p: n1 . x = n1 . c1 and n2 . x = n2 . c2.
+  const double c = fit.n1.dot(fit.n2), det = 1 - c * c;
+  if (!(det > 1e-12)) return std::numeric_limits<double>::infinity();
+  const double e1 = fit.n1.dot(c1 - p), e2 = fit.n2.dot(c2 - p);
+  const double a = (e1 - c * e2) / det, b = (e2 - c * e1) / det;
+  return std::sqrt(std::max(0.0, a * a + b * b + 2 * a * b * c));
+}
+
 }  // namespace
 
 EdgeZoneResult edge_zone(const Points& P, const Points& N, const Neighbourhoods& nb, const EdgeZoneParams& params) {
@@ -145,10 +170,11 @@ EdgeZoneResult edge_zone(const Points& P, const Points& N, const Neighbourhoods&
   res.in_zone.assign(static_cast<std::size_t>(n), 0);
   res.angle_deg.assign(static_cast<std::size_t>(n), 0.0);
   res.cost.assign(static_cast<std::size_t>(n), 0.0);
-  std::vector<char> thin(static_cast<std::size_t>(n), 0), corner(static_cast<std::size_t>(n), 0);
+  std::vector<char> thin(static_cast<std::size_t>(n), 0), corner(static_cast<std::size_t>(n), 0),
+      sheets(static_cast<std::size_t>(n), 0);
 #pragma omp parallel
   {
-    std::vector<Eigen::Vector3d> normals;
+    std::vector<Eigen::Vector3d> normals, pos;
     std::vector<double> weights, assign;
     ThreeMeans tm;
 #pragma omp for schedule(dynamic, 256)
@@ -156,17 +182,24 @@ EdgeZoneResult edge_zone(const Points& P, const Points& N, const Neighbourhoods&
       const auto s = static_cast<std::size_t>(i);
       normals.clear();
       weights.clear();
+      pos.clear();
+      double ball = 0;  // the ball's radius: its farthest member (neighbourhoods are sorted)
       for (std::size_t e = nb.offset[s]; e < nb.offset[s + 1]; ++e) {
         const int j = nb.index[e];
         normals.push_back(N.row(j).transpose());
+        pos.push_back((P.row(j) - P.row(i)).transpose());
+        ball = std::max(ball, pos.back().norm());
         const double d2 = (P.row(i) - P.row(j)).squaredNorm();
         weights.push_back(params.distance_weights ? 1.0 / (d2 + params.epsilon) : 1.0);
       }
       double angle = 0, cost = 0;
+      bool apart = false;  // faces_meet: the two targets' planes do not meet within the ball
       if (params.method == EdgeZoneMethod::Transport) {
         const TwoTargetFit fit = fit_two_targets(normals, weights, params.max_iterations);
         angle = fit.angle_deg;
         cost = params.cost == EdgeZoneCost::WeightedMean ? fit.objective / fit.weight_sum : fit.objective;
+        apart = params.faces_meet && angle > params.angle_deg &&
+                distance_to_crease(Eigen::Vector3d::Zero(), pos, weights, fit) > ball;
       } else {
         Eigen::Vector3d c1, c2;
         two_means(normals, params.max_iterations, c1, c2, assign);
@@ -177,7 +210,9 @@ EdgeZoneResult edge_zone(const Points& P, const Points& N, const Neighbourhoods&
       }
       res.angle_deg[s] = angle;
       res.cost[s] = cost;
-      if (angle > params.angle_deg) {
+      if (apart) {
+        sheets[s] = 1;  // two sheets that face each other or away: a thin wall or a slot
+      } else if (angle > params.angle_deg) {
         if (cost <= params.cost_threshold) {
           res.in_zone[s] = 1;  // situation 2
         } else if (params.corner_targets && params.method == EdgeZoneMethod::Transport &&
@@ -194,6 +229,7 @@ EdgeZoneResult edge_zone(const Points& P, const Points& N, const Neighbourhoods&
     res.count += res.in_zone[s];
     res.thin += static_cast<std::size_t>(thin[s]);
     res.corner += static_cast<std::size_t>(corner[s]);
+    res.sheets += static_cast<std::size_t>(sheets[s]);
   }
   return res;
 }

@@ -66,6 +66,17 @@ struct EdgeZoneParams {
   /// NormalRegularizationParams::curvature_f.
   bool corner_targets = true;
   double corner_max_angle_deg = 150.0;  ///< largest angle between two of the three corner targets
+  /// The two faces meet within the ball (our deviation, rfeps-consolidation-11; false = the paper's
+  /// situations). An edge is where two faces meet; the two targets of equa:FeatureZone also
+  /// explain a ball that holds the two sheets of a wall or a slot thinner than the ball, whose
+  /// normals are opposite (Angle(n1, n2) ~ 180 degrees, Cost ~ 0), and the paper's situation 2
+  /// puts such points in the edge zone: steps 3-5 then treat a flat wall as a crease, and step 5
+  /// puts edge points on its mid-surface. With faces_meet, a point of situation 2 is in the zone
+  /// only when the line where the two targets' planes meet (each through the weighted centroid of
+  /// the neighbours it explains) passes within the ball (its farthest neighbour); otherwise it
+  /// is off-edge (counted in EdgeZoneResult::sheets). Parallel sheets never meet; at an edge of
+  /// any dihedral angle the planes meet at the edge, within r of the points of its zone.
+  bool faces_meet = true;
   /// Throws InvalidInputError on epsilon <= 0, an angle outside (0,180), cost_threshold < 0,
   /// max_iterations < 1 or corner_max_angle_deg outside (angle_deg, 180].
   void validate() const;
@@ -103,6 +114,7 @@ struct EdgeZoneResult {
   std::size_t count = 0;              ///< number of edge-zone points
   std::size_t thin = 0;               ///< points rejected by situation 3
   std::size_t corner = 0;             ///< situation-3 points admitted by the corner rule (in count)
+  std::size_t sheets = 0;             ///< points whose two targets' planes do not meet in the ball (faces_meet)
 };
 
 /// Step 2 on every point. `P`, `N`: #P by 3 positions and unit normals (after step 1);

@@ -635,7 +635,7 @@ PatchOrientationResult orient_normals_patches(const Points& P, const Neighbourho
   for (std::size_t k = 0; k < np; ++k) flip[k] *= sign[k];
   for (std::size_t i = 0; i < n; ++i) S.row(static_cast<Eigen::Index>(i)) *= flip[static_cast<std::size_t>(patch[i])];
   if (params.parity.enabled && n > 6) {
-    const ThinSheetInput thin{nb, input ? *input : P};
+    const ThinSheetInput thin{input ? *input : P, &res.two_sheets};
     res.parity = check_patch_signs(P, delta > 0 ? delta : average_spacing(P), patch, np, params.parity, S, &thin);
   }
   log_debug("orient_normals_patches: ", np, " patches, ", edges.size(), " patch pairs, ", res.components,

@@ -79,6 +79,8 @@ struct PatchOrientationResult {
   int patches = 0;         ///< smooth patches
   double noise_angle_deg = 0;  ///< median angle between the own-ball and best-ball normal lines
   ParityCheckResult parity;    ///< step 3b
+  /// #P: 1 for the points step 3c signed as one of two sheets (a thin wall or slot), else 0.
+  std::vector<std::uint8_t> two_sheets;
 };
 
 /// PCA normals: for each point the eigenvector of the smallest eigenvalue of the covariance of its

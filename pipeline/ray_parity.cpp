@@ -2,6 +2,7 @@
 
 #include "core/errors.h"
 #include "core/log.h"
+#include "core/mesh_topology.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,105 +14,182 @@ namespace rfeps::pipeline {
 namespace {
 constexpr std::int64_t kMaxCells = std::int64_t(1) << 23;
 
-// Step 3c (RayParityParams::thin_sheets).
+// Step 3c's constants (RayParityParams::thin_sheets).
+// The neighbours of the same sheet pair: normal lines within the angle of step 1's filter.
+constexpr double kThinLineAngleDeg = 30.0;
+// The moments are taken over balls of this radius (units of delta; the r-ball at noise, whatever
+// the adaptive radius chose): walls up to ~r thick show as two sheets, and the 2-delta balls of
+// clean and lightly noisy input hold too few points (measured on the L-bracket at 0.25% noise: 5%
+// of the points of its single sheets under the threshold with 2-delta balls, 0.6% with 3-delta).
+constexpr double kThinRadius = 3.0;
+// A ball's moments are noisy (~60 points): averaged over the balls twice.
+constexpr int kThinSmoothingPasses = 2;
+// Two sheets when the smoothed kurtosis of the offsets is below this. One noisy sheet: 3 (a
+// Gaussian); measured on the cube, L-bracket, cylinder and wedge30 at 0.5% noise (50K), the 5th
+// percentile of the smoothed statistic is 2.5, and under 0.2% of the points fall below 2.2. Two
+// equal sheets t apart with noise sigma: (3 + 6a + a^2) / (1 + a)^2, a = (t / 2 sigma)^2, which is
+// 2.2 at t = 2.6 sigma, where the side of a point is right with probability Phi(1.3) = 0.90;
+// measured on abc9 (a 2.1-delta cup wall, 0.5% noise): 97% of its points below, their side right
+// for 98% of them; on abc3, 49% (its thin lower walls), 98% right.
+constexpr double kThinKurtosis = 2.2;
+// ... and when their spread exceeds this (units of delta): a clean sheet has none.
+constexpr double kThinSpreadFloor = 0.1;
+// ... and when the centroids of the input points above and below the mid-surface lie closer than
+// this fraction of the ball's radius along the surface: two sheets one above the other (a wall, a
+// slot) have them together (up to the noise of a ~60-point mean, ~0.1), a step between two
+// levels ~0.85 apart (the centroids of two half discs).
+constexpr double kThinStepSeparation = 0.4;
+
+// Step 3c (RayParityParams::thin_sheets): two sheets where the offsets of step 1 are bimodal, and
+// whether the space beyond them is outside (a wall) or inside (a slot).
 void thin_sheet_signs(const DiscScene& scene, const Points& P, double delta, const RayParityParams& pp,
-                             const ThinSheetInput& thin, Points& S, ParityCheckResult& res) {
-  const Neighbourhoods& nb = thin.nb;
+                      const ThinSheetInput& thin, Points& S, ParityCheckResult& res) {
   const Points& Q = thin.input;
   const auto n = static_cast<std::size_t>(P.rows());
+  if (thin.signed_points) thin.signed_points->assign(n, 0);
   if (n == 0) return;
-  constexpr double kDeg = 3.14159265358979323846 / 180.0;
-  const double cos_thin = std::cos(pp.thin_angle_deg * kDeg);
-  // Per point: its side of the local mid-surface, m = (q_i - c_i) . n_i, and the spread v of the
-  // input positions about that surface (their normal lines within thin_angle_deg of n_i). Only
-  // |n_j . n_i| is read, so no sign set here feeds back.
-  std::vector<double> side(n, 0.0), spread(n, 0.0);
+  const double cos_line = std::cos(kThinLineAngleDeg * 3.14159265358979323846 / 180.0);
+  // Per point: the offset e_i = (q_i - c_i) . n_i of its input position from the local
+  // mid-surface c_i (the mean of the denoised points within kThinRadius whose normal lines are
+  // within kThinLineAngleDeg of n_i), and the ball's moments of e^2 and e^4 over those points.
+  // Only |n_j . n_i| is read, so no sign set here feeds back.
+  std::vector<double> side(n, 0.0), m2(n, 0.0), m4(n, 0.0);
+  std::vector<std::vector<int>> line(n);
+  const KdTree tree(P);
 #pragma omp parallel
   {
-    std::vector<int> mid;  // the neighbours that make up the point's mid-surface
+    std::vector<int> idx;
+    std::vector<double> d2;
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
       const Eigen::Vector3d ni = S.row(static_cast<Eigen::Index>(i)).transpose();
-      mid.clear();
-      for (const int* j = nb.begin(i); j != nb.end(i); ++j)
-        if (static_cast<std::size_t>(*j) != i && std::abs(S.row(*j).dot(ni)) >= cos_thin) mid.push_back(*j);
-      if (mid.empty()) continue;
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      for (int j : mid) c += P.row(j).transpose();
-      c /= static_cast<double>(mid.size());
-      side[i] = (Q.row(static_cast<Eigen::Index>(i)).transpose() - c).dot(ni);
-      double v = side[i] * side[i];
-      for (int j : mid) {
-        const double r = (Q.row(j).transpose() - c).dot(ni);
-        v += r * r;
-      }
-      spread[i] = v / static_cast<double>(mid.size() + 1);
+      tree.radius(P.row(static_cast<Eigen::Index>(i)).transpose(), kThinRadius * delta, idx, d2, true);
+      std::vector<int>& mid = line[i];
+      for (int j : idx)
+        if (std::abs(S.row(j).dot(ni)) >= cos_line) mid.push_back(j);  // itself included
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int j : mid) c += P.row(j).transpose();
+    c /= static_cast<double>(std::max<std::size_t>(1, mid.size()));
+    side[i] = (Q.row(static_cast<Eigen::Index>(i)).transpose() - c).dot(ni);
     }
   }
-  for (int pass = 0; pass < pp.thin_smoothing_passes; ++pass) {
-    std::vector<double> next(n, 0.0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    double a2 = 0, a4 = 0;
+    for (int j : line[i]) {
+      const double e2 = side[static_cast<std::size_t>(j)] * side[static_cast<std::size_t>(j)];
+      a2 += e2;
+      a4 += e2 * e2;
+    }
+    const double k = static_cast<double>(std::max<std::size_t>(1, line[i].size()));
+    m2[i] = a2 / k;
+    m4[i] = a4 / k;
+  }
+  for (int pass = 0; pass < kThinSmoothingPasses; ++pass) {
+    std::vector<double> n2(n), n4(n);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-      double sum = 0;
-      for (const int* j = nb.begin(i); j != nb.end(i); ++j) sum += spread[static_cast<std::size_t>(*j)];
-      next[i] = nb.count(i) ? sum / static_cast<double>(nb.count(i)) : spread[i];
+      double a2 = 0, a4 = 0;
+      for (int j : line[i]) {
+        a2 += m2[static_cast<std::size_t>(j)];
+        a4 += m4[static_cast<std::size_t>(j)];
+      }
+      const double k = static_cast<double>(std::max<std::size_t>(1, line[i].size()));
+      n2[i] = a2 / k;
+      n4[i] = a4 / k;
     }
-    spread.swap(next);
+    m2.swap(n2);
+    m4.swap(n4);
   }
-  std::vector<double> sorted(spread);
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(n / 2), sorted.end());
-  const double threshold =
-      pp.thin_spread_ratio * sorted[n / 2] + (pp.thin_min_excess * delta) * (pp.thin_min_excess * delta);
-  std::vector<int> candidates;
-  for (std::size_t i = 0; i < n; ++i)
-    if (spread[i] > threshold) candidates.push_back(static_cast<int>(i));
-  const double gap = pp.gap * delta;
-  std::vector<char> thin_point(candidates.size(), 0);
-#pragma omp parallel for schedule(dynamic, 64)
-  for (std::size_t t = 0; t < candidates.size(); ++t) {
-    const auto i = static_cast<Eigen::Index>(candidates[t]);
-    const Eigen::Vector3d p = P.row(i).transpose(), d = S.row(i).transpose();
-    thin_point[t] = scene.crossings(p, d, gap) == 0 && scene.crossings(p, -d, gap) == 0;
-  }
-  // Two sheets nearby: within thin_radius delta, the denoised points whose normal lines are
-  // within thin_angle_deg of n_i spread along n_i over more than thin_separation delta (the
-  // sheets of the crease where step 1 left them apart); one sheet (an open face) does not.
-  // (No tree when no candidate's rays escaped.)
-  if (std::find(thin_point.begin(), thin_point.end(), 1) != thin_point.end()) {
-    const KdTree tree(P);
-#pragma omp parallel
-    {
-      std::vector<int> idx;
-      std::vector<double> d2, off;
-#pragma omp for schedule(dynamic, 32)
-      for (std::size_t t = 0; t < candidates.size(); ++t) {
-        if (!thin_point[t]) continue;
-        const auto i = static_cast<Eigen::Index>(candidates[t]);
-        const Eigen::Vector3d p = P.row(i).transpose(), ni = S.row(i).transpose();
-        tree.radius(p, pp.thin_radius * delta, idx, d2, false);
-        off.clear();
-        for (int j : idx)
-          if (std::abs(S.row(j).dot(ni)) >= cos_thin) off.push_back((P.row(j).transpose() - p).dot(ni));
-        if (off.size() < 10) {
-          thin_point[t] = 0;
-          continue;
-        }
-        // The 10th and 90th percentiles (order statistics; no full sort needed).
-        const auto k_lo = static_cast<std::ptrdiff_t>(off.size() / 10);
-        const auto k_hi = static_cast<std::ptrdiff_t>(off.size() - 1 - off.size() / 10);
-        std::nth_element(off.begin(), off.begin() + k_lo, off.end());
-        const double lo = off[static_cast<std::size_t>(k_lo)];
-        std::nth_element(off.begin() + k_lo + 1, off.begin() + k_hi, off.end());
-        const double hi = off[static_cast<std::size_t>(k_hi)];
-        thin_point[t] = hi - lo >= pp.thin_separation * delta;
+  // Two sheets: kurtosis m4 / m2^2 under kThinKurtosis (a single noisy sheet: 3) and a spread
+  // above the floor (a clean sheet: 0) ...
+  const double floor2 = (kThinSpreadFloor * delta) * (kThinSpreadFloor * delta);
+  std::vector<std::uint8_t> two(n, 0);
+  for (std::size_t i = 0; i < n; ++i) two[i] = m2[i] > floor2 && m4[i] < kThinKurtosis * m2[i] * m2[i];
+  // ... one above the other, not side by side: at a step between two levels facing the same way
+  // the points above and below the mid-surface lie in two halves of the ball (their centroids
+  // ~0.85 of its radius apart along the surface), across a wall or a slot both halves cover it.
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!two[i]) continue;
+    const Eigen::Vector3d ni = S.row(static_cast<Eigen::Index>(i)).transpose();
+    Eigen::Vector3d c = Eigen::Vector3d::Zero(), up = Eigen::Vector3d::Zero(), down = Eigen::Vector3d::Zero();
+    for (int j : line[i]) c += P.row(j).transpose();
+    c /= static_cast<double>(line[i].size());
+    int nu = 0, nd = 0;
+    for (int j : line[i]) {
+      const Eigen::Vector3d q = Q.row(j).transpose();
+      if ((q - c).dot(ni) > 0) {
+        up += q;
+        ++nu;
+      } else {
+        down += q;
+        ++nd;
       }
     }
+    if (nu == 0 || nd == 0) {
+      two[i] = 0;
+      continue;
+    }
+    Eigen::Vector3d apart = up / nu - down / nd;
+    apart -= apart.dot(ni) * ni;
+    if (apart.norm() > kThinStepSeparation * kThinRadius * delta) two[i] = 0;
   }
-  for (std::size_t t = 0; t < candidates.size(); ++t) {
-    if (!thin_point[t]) continue;
-    const auto i = static_cast<std::size_t>(candidates[t]);
+  std::vector<int> cand;
+  for (std::size_t i = 0; i < n; ++i)
+    if (two[i]) cand.push_back(static_cast<int>(i));
+  if (cand.empty()) return;
+  // Wall or slot: the parity of the rays that start just beyond the two sheets and leave along +n
+  // and -n. Beyond a wall there is air on both sides (even, even); beyond a slot, material on both
+  // (odd, odd). A ray that crosses another band of two sheets pulled together (another point of
+  // `two`) crosses the surface twice there (the cavity of a thin-walled cup, seen from inside).
+  const double gap = pp.gap * delta;
+  std::vector<int> kind(cand.size(), 0);  // +1 wall, -1 slot, 0 neither
+  std::vector<char> seen(cand.size(), 0);  // the point's own rays decide: its sheets lie apart
+#pragma omp parallel for schedule(dynamic, 64)
+  for (std::size_t t = 0; t < cand.size(); ++t) {
+    const auto i = static_cast<Eigen::Index>(cand[t]);
+    const Eigen::Vector3d p = P.row(i).transpose(), d = S.row(i).transpose();
+    const double w = 2.0 * std::sqrt(m2[static_cast<std::size_t>(i)]) + gap;
+    const int up = scene.crossings(p + w * d, d, gap, &two) & 1, down = scene.crossings(p - w * d, -d, gap, &two) & 1;
+    kind[t] = up == 0 && down == 0 ? 1 : (up == 1 && down == 1 ? -1 : 0);
+    // Where step 1 left the two sheets apart (a clean wall or slot), the rays from the point itself
+    // see the other sheet and decide, and 3b's sign stands; where it pulled them together they
+    // leave the band on both sides alike.
+    seen[t] = (scene.crossings(p, d, gap, &two) & 1) != (scene.crossings(p, -d, gap, &two) & 1);
+  }
+  // One decision per connected region of two-sheet points, when most of its points agree.
+  std::vector<int> slot(n, -1);
+  for (std::size_t t = 0; t < cand.size(); ++t) slot[static_cast<std::size_t>(cand[t])] = static_cast<int>(t);
+  UnionFind uf(cand.size());
+  for (std::size_t t = 0; t < cand.size(); ++t)
+    for (int j : line[static_cast<std::size_t>(cand[t])])
+      if (slot[static_cast<std::size_t>(j)] >= 0) uf.unite(t, static_cast<std::size_t>(slot[static_cast<std::size_t>(j)]));
+  std::vector<int> vote(cand.size(), 0), members(cand.size(), 0);
+  for (std::size_t t = 0; t < cand.size(); ++t) {
+    vote[uf.find(t)] += kind[t];
+    ++members[uf.find(t)];
+  }
+  // A wall or a slot extends over more than a ball: its region holds at least the points of a
+  // disc of twice the ball's radius along the surface, four balls' worth (`ball`: the mean number
+  // of points in one). Smaller regions are points whose offsets look bimodal near an edge (on the
+  // block at 20K and 0.5%: one of 43 points along a convex edge, where rays that graze the
+  // adjacent face decide nothing reliable).
+  double ball = 0;
+  for (const auto& l : line) ball += static_cast<double>(l.size());
+  ball /= static_cast<double>(n);
+  for (std::size_t t = 0; t < cand.size(); ++t) {
+    const std::size_t root = uf.find(t);
+    if (static_cast<double>(members[root]) < 4.0 * ball) continue;
+    if (2 * std::abs(vote[root]) <= members[root]) continue;  // no majority: the signs of 3b stay
+    const int v = vote[root];
+    const auto i = static_cast<std::size_t>(cand[t]);
+    if (seen[t]) continue;
     ++res.thin_points;
-    if (side[i] < 0) {
+    if (thin.signed_points) (*thin.signed_points)[i] = 1;
+    // A wall's sheets face away from their mid-surface, a slot's towards it.
+    const double want = v > 0 ? side[i] : -side[i];
+    if (want < 0) {
       S.row(static_cast<Eigen::Index>(i)) *= -1.0;
       ++res.thin_flipped;
       ++res.flipped_points;
@@ -178,7 +256,8 @@ DiscScene::DiscScene(const Points& P, const Points& N, double radius) : P_(P), N
   }
 }
 
-int DiscScene::crossings(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double gap) const {
+int DiscScene::crossings(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double gap,
+                         const std::vector<std::uint8_t>* doubled) const {
   int c[3], step[3];
   double tmax[3], tdelta[3];
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -200,7 +279,7 @@ int DiscScene::crossings(const Eigen::Vector3d& o, const Eigen::Vector3d& d, dou
     }
   }
   const double r2 = radius_ * radius_;
-  std::vector<double> hits;
+  std::vector<double> hits, twice;  // twice: the hits of doubled discs
   double t0 = 0;
   for (;;) {
     const double t1 = std::min({tmax[0], tmax[1], tmax[2]});
@@ -218,7 +297,10 @@ int DiscScene::crossings(const Eigen::Vector3d& o, const Eigen::Vector3d& d, dou
       // A hit belongs to the cell its point lies in, so that a disc stored in several cells
       // counts once (round-off at cell faces may count it twice; the gap merges such twins).
       if (!(t > 0) || t < t0 - 1e-12 || t > t1 + 1e-12) continue;
-      if ((o + t * d - q).squaredNorm() <= r2) hits.push_back(t);
+      if ((o + t * d - q).squaredNorm() <= r2) {
+        hits.push_back(t);
+        if (doubled && (*doubled)[static_cast<std::size_t>(j)]) twice.push_back(t);
+      }
     }
     const int a = tmax[0] <= tmax[1] && tmax[0] <= tmax[2] ? 0 : (tmax[1] <= tmax[2] ? 1 : 2);
     if (step[a] == 0) break;
@@ -227,7 +309,28 @@ int DiscScene::crossings(const Eigen::Vector3d& o, const Eigen::Vector3d& d, dou
     t0 = t1;
     tmax[a] += tdelta[a];
   }
-  return count_crossings(hits, gap);
+  if (twice.empty()) return count_crossings(hits, gap);
+  // Crossings as in count_crossings; one that holds a doubled hit counts twice.
+  std::sort(hits.begin(), hits.end());
+  std::sort(twice.begin(), twice.end());
+  int count = 0;
+  double last = 0;
+  bool open = false, dbl = false;
+  std::size_t k = 0;
+  for (double t : hits) {
+    if (t - last > gap) {
+      if (open) count += dbl ? 2 : 1;
+      open = true;
+      dbl = false;
+    }
+    while (k < twice.size() && twice[k] <= t) {
+      dbl = dbl || (open && twice[k] == t);
+      ++k;
+    }
+    last = t;
+  }
+  if (open) count += dbl ? 2 : 1;
+  return count;
 }
 
 int count_crossings(std::vector<double>& hits, double gap) {
@@ -256,17 +359,6 @@ void RayParityParams::validate() const {
   if (!(min_decided_fraction >= 0 && min_decided_fraction <= 1))
     throw InvalidInputError("orientation parity: min_decided_fraction must be in [0, 1], got " +
                             std::to_string(min_decided_fraction));
-  if (!(thin_angle_deg > 0 && thin_angle_deg < 90))
-    throw InvalidInputError("orientation parity: thin_angle_deg must be in (0, 90), got " +
-                            std::to_string(thin_angle_deg));
-  if (!(thin_spread_ratio >= 1) || !std::isfinite(thin_spread_ratio) || !(thin_min_excess >= 0) ||
-      !std::isfinite(thin_min_excess) || thin_smoothing_passes < 0 || !(thin_radius > 0) ||
-      !std::isfinite(thin_radius) || !(thin_separation >= 0) || !std::isfinite(thin_separation))
-    throw InvalidInputError("orientation parity: thin_spread_ratio must be finite and >= 1, thin_min_excess and "
-                            "thin_separation finite and >= 0, thin_radius finite and > 0 and thin_smoothing_passes "
-                            ">= 0, got " + std::to_string(thin_spread_ratio) + ", " + std::to_string(thin_min_excess) +
-                            ", " + std::to_string(thin_separation) + ", " + std::to_string(thin_radius) + " and " +
-                            std::to_string(thin_smoothing_passes));
 }
 
 int parity_vote(const DiscScene& scene, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double gap) {
@@ -278,8 +370,8 @@ int parity_vote(const DiscScene& scene, const Eigen::Vector3d& p, const Eigen::V
 
 ParityCheckResult check_patch_signs(const Points& P, double delta, const std::vector<int>& patch, std::size_t np,
                                     const RayParityParams& pp, Points& S, const ThinSheetInput* thin) {
-  if (thin && (thin->nb.size() != static_cast<std::size_t>(P.rows()) || thin->input.rows() != P.rows()))
-    throw InvalidInputError("check_patch_signs: the thin-sheet neighbourhoods and input positions differ in size from P");
+  if (thin && thin->input.rows() != P.rows())
+    throw InvalidInputError("check_patch_signs: the thin-sheet input positions differ in size from P");
   ParityCheckResult res;
   res.ran = true;
   std::vector<std::vector<int>> members(np);
@@ -313,7 +405,8 @@ ParityCheckResult check_patch_signs(const Points& P, double delta, const std::ve
   res.decided_fraction = sample.empty() ? 0.0 : static_cast<double>(total) / static_cast<double>(sample.size());
   if (res.decided_fraction < pp.min_decided_fraction) {
     log_debug("orient_normals_patches: parity check skipped, ", res.decided_fraction,
-              " of the rays decided (open surface?)");
+              " of the rays decided (open surface, or thin walls that step 1 pulled together)");
+    if (thin && pp.thin_sheets) thin_sheet_signs(scene, P, delta, pp, *thin, S, res);
     return res;
   }
   // Patches whose decided points mostly say inward flip; where the minority is at least

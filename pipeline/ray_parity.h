@@ -27,8 +27,10 @@ class DiscScene {
 
   /// Number of surface crossings of the ray o + t d, t > 0 (d unit), beyond the ray's own sheet:
   /// hits are sorted by t and a hit farther than `gap` from the previous one (the first: from
-  /// t = 0) starts a new crossing.
-  int crossings(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double gap) const;
+  /// t = 0) starts a new crossing. With `doubled` (#P flags), a crossing that hits a flagged disc
+  /// counts twice (a band where two sheets were pulled together, step 3c).
+  int crossings(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double gap,
+                const std::vector<std::uint8_t>* doubled = nullptr) const;
 
   /// Cells of the grid (for tests).
   std::int64_t cells() const { return static_cast<std::int64_t>(dims_[0]) * dims_[1] * dims_[2]; }
@@ -64,49 +66,28 @@ struct RayParityParams {
   /// The check is skipped when fewer than this fraction of all cast points are decided (an open
   /// surface: rays escape through its holes).
   double min_decided_fraction = 0.5;
-  /// Thin sheets (step 3c, our addition in rfeps-consolidation-10; false = rfeps-consolidation-9).
-  /// Where step 1 pulled the two sheets of a thin crease together (near a 15- or 30-degree edge
-  /// at 0.5% noise), a point's rays cross nothing either way, its own sheet group spanning the
-  /// whole solid, and 3b keeps its patch's sign, wrong for one of the sheets. Such a point takes
-  /// the side of the local mid-surface its input position lies on: n flips when
-  /// (q_i - c_i) . n < 0, q_i the input position, c_i the mean of the denoised neighbours whose
-  /// normal lines are within thin_angle_deg of n. With noise sigma and sheets t apart, a point is
-  /// nearer its own sheet with probability Phi(t / 2 sigma); the nearest face being the most
-  /// probable source, this is the best sign the positions give. Rays escape both ways from an
-  /// open face too (an open box, a scan's hole), where the side is noise, so a point is signed
-  /// only when also (a) its input neighbours spread about the mid-surface more than the cloud's
-  /// do: v > thin_spread_ratio * median(v) + (thin_min_excess delta)^2, v the mean squared
-  /// offset, smoothed thin_smoothing_passes times over the neighbourhoods; and (b) two sheets lie
-  /// nearby: within thin_radius delta, the denoised points whose normal lines are within
-  /// thin_angle_deg of n spread along n over at least thin_separation delta (10th to 90th
-  /// percentile; the sheets beyond the collapsed band, where step 1 left them apart).
-  /// Measured (consolidation_figures, 50K, seed 7; step-1 clear flips beyond 2 delta from the GT
-  /// curves at 0.25 / 0.5 / 1% noise), off -> on: wedge30 0.0026 / 0.0088 / 0.0598 -> 0.0013 /
-  /// 0.0038 / 0.0551, wedge120 0.0077 / 0.0272 / 0.0370 -> 0.0044 / 0.0100 / 0.0332, wedge150
-  /// 0.0689 / 0.1152 / 0.2062 -> 0.0445 / 0.0800 / 0.1618; the floor of any method (the nearest GT
-  /// face opposing the source face) wedge30 0.0007 / 0.0032 / 0.0091, wedge120 0.0018 / 0.0081 /
-  /// 0.0259, wedge150 0.0103 / 0.0288 / 0.0704. The cost, on open boxes (open:cube): 0.0000 /
-  /// 0.0001 / 0.0009 -> 0.0001 / 0.0002 / 0.0015; without (b) 0.0066 / 0.0055 / 0.0115. A larger
-  /// thin_radius (12) helps wedge150 at 0.5% (0.061) and costs open boxes more (open:block at 1%
-  /// 0.0042 -> 0.0053 vs 0.0069 at thin_separation 1). Needs the neighbourhoods and the input
-  /// positions (ThinSheetInput); without them it does nothing.
+  /// Thin sheets (step 3c, our addition; false = rfeps-consolidation-9's orientation). Where a
+  /// wall (or a slot) is thinner than the balls, step 1 pulls its two sheets together, the rays of
+  /// 3b no longer see one sheet behind the other, and the patch signs are wrong for one of them
+  /// (on the 2-delta wall of a cup at 0.5% noise, half of the normals). Such points are found by
+  /// the shape of step 1's offsets: e_i = (q_i - c_i) . n_i, q_i the input position and c_i the
+  /// mean of the denoised neighbours whose normal lines are within 30 degrees of n_i, is a single
+  /// Gaussian across one noisy sheet (kurtosis 3) and bimodal across two (kurtosis down to 1); the
+  /// kurtosis of e over the neighbourhood, averaged twice over the neighbourhoods, below 2.2 (and
+  /// a spread above 0.1 delta) marks two sheets: constants in ray_parity.cpp, with their reasons.
+  /// Rays that start just beyond the two sheets then say what lies there: air on both sides (a
+  /// wall: its sheets face away from their mid-surface), material on both (a slot: towards it), or
+  /// one of each (a step between two levels: the signs of 3b stay); one decision per connected
+  /// region, by the majority of its points. A wall point's normal then points to the side of the
+  /// mid-surface its input position lies on: with sheets t apart and noise sigma a point is nearer
+  /// its own sheet with probability Phi(t / 2 sigma), and the nearest sheet is its most probable
+  /// source, so no sign computed from the positions does better (rfeps-consolidation-10 signed
+  /// such points under other conditions: rays crossing nothing either way, a spread above 1.3x the
+  /// cloud's median and two sheets within 8 delta, which miss parts that are thin everywhere).
+  /// Measured: see RayParityParams in the commit of rfeps-consolidation-11 and docs/.
   bool thin_sheets = true;
-  /// Neighbours whose normal lines differ from the point's by more than this (degrees) are not
-  /// part of its mid-surface (those of the other face at a 90-degree edge).
-  double thin_angle_deg = 40.0;
-  /// (a): spread ratio to the median, ...
-  double thin_spread_ratio = 1.3;
-  /// ... plus this excess, in units of delta (for clean clouds, whose median spread is 0) ...
-  double thin_min_excess = 0.1;
-  /// ... after this many smoothing passes (a single ball's spread is noisy).
-  int thin_smoothing_passes = 2;
-  /// (b): ball radius and least spread of the sheets nearby, in units of delta.
-  double thin_radius = 8.0;
-  double thin_separation = 1.5;
   /// Throws InvalidInputError unless disc_radius > 0, gap > 0, rays_per_patch >= 1,
-  /// 0.5 < majority <= 1, 0 < mixed_fraction <= 0.5, min_decided >= 1, 0 <= min_decided_fraction <= 1,
-  /// 0 < thin_angle_deg < 90, thin_spread_ratio >= 1, thin_min_excess >= 0, thin_smoothing_passes >= 0,
-/// thin_radius > 0 and thin_separation >= 0.
+  /// 0.5 < majority <= 1, 0 < mixed_fraction <= 0.5, min_decided >= 1 and 0 <= min_decided_fraction <= 1.
   void validate() const;
 };
 
@@ -125,11 +106,12 @@ struct ParityCheckResult {
   int thin_flipped = 0;         ///< ... of which were flipped
 };
 
-/// What step 3c needs: the neighbourhoods of the positions the rays start from and the input
-/// positions before the denoising (rows matching).
+/// What step 3c needs: the input positions before the denoising (rows matching the positions the
+/// rays start from).
 struct ThinSheetInput {
-  const Neighbourhoods& nb;
   const Points& input;
+  /// Output (may be null): resized to #P, 1 for the points step 3c signed (two sheets), else 0.
+  std::vector<std::uint8_t>* signed_points = nullptr;
 };
 
 /// Step 3b of orient_normals_patches: `P` #P by 3 positions, `S` their oriented normals (signs

@@ -66,6 +66,23 @@ inline AnalyticShape box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, c
   return prism(name, {{lo.x(), lo.y()}, {hi.x(), lo.y()}, {hi.x(), hi.y()}, {lo.x(), hi.y()}}, lo.z(), hi.z());
 }
 
+// A closed box [lo, hi] with a wall `t` thick: the outer box and, facing inward, the box inset by t
+// (two components). Its walls are two sheets t apart with opposite outward normals.
+inline AnalyticShape hollow_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double t,
+                                const std::string& name = "hollow_box") {
+  AnalyticShape s = box(lo, hi, name);
+  const AnalyticShape in = box(lo + Eigen::Vector3d::Constant(t), hi - Eigen::Vector3d::Constant(t));
+  const Eigen::Index nv = s.mesh.V.rows(), nf = s.mesh.F.rows();
+  s.mesh.V.conservativeResize(nv + in.mesh.V.rows(), 3);
+  s.mesh.V.bottomRows(in.mesh.V.rows()) = in.mesh.V;
+  s.mesh.F.conservativeResize(nf + in.mesh.F.rows(), 3);
+  for (Eigen::Index f = 0; f < in.mesh.F.rows(); ++f)
+    s.mesh.F.row(nf + f) << in.mesh.F(f, 0) + static_cast<int>(nv), in.mesh.F(f, 2) + static_cast<int>(nv),
+        in.mesh.F(f, 1) + static_cast<int>(nv);  // reversed: the inner faces look into the cavity
+  s.edges.insert(s.edges.end(), in.edges.begin(), in.edges.end());
+  return s;
+}
+
 inline AnalyticShape cube() { return box(Eigen::Vector3d::Constant(-0.5), Eigen::Vector3d::Constant(0.5), "cube"); }
 
 // An L-shaped block 1 x 1 x 0.5 with a 0.5 x 0.5 notch: convex and concave 90-degree edges.

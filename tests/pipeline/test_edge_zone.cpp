@@ -185,7 +185,15 @@ TEST(EdgeZone, ThreeSituations) {
   EXPECT_EQ(r.in_zone[2 * k], 0);  // situation 3: angle large, cost large
   EXPECT_GT(r.angle_deg[2 * k], 30);
   EXPECT_GT(r.cost[2 * k], 0.25);
-  EXPECT_EQ(r.thin, static_cast<std::size_t>(k));
+  // The tube's two targets (the means of two half circles) are opposite: their planes never meet
+  // (faces_meet, the default), so it is counted with the sheets; the paper's rule calls it thin.
+  EXPECT_EQ(r.thin + r.sheets, static_cast<std::size_t>(k));
+  EdgeZoneParams paper_rule;
+  paper_rule.faces_meet = false;
+  const EdgeZoneResult pr = edge_zone(P, N, nb, paper_rule);
+  EXPECT_EQ(pr.thin, static_cast<std::size_t>(k));
+  EXPECT_EQ(pr.sheets, 0u);
+  EXPECT_EQ(pr.in_zone, r.in_zone);
   // The k-means variant sees the same edge.
   p.method = EdgeZoneMethod::KMeans;
   const EdgeZoneResult km = edge_zone(P, N, nb, p);
@@ -204,6 +212,60 @@ TEST(EdgeZone, ThreeSituations) {
 // off-edge; the corner rule admits it (3-target Cost 0, targets 90 degrees apart). It rejects a
 // thin sheet's nearly opposite sides with an edge (+z, -z, +x: two targets 180 degrees apart) and
 // a thin tube (normals round a circle: 3-target Cost ~0.3).
+// faces_meet (our deviation): a ball holding the two sheets of a thin wall (z = 0 facing +z and
+// z = 1.5 facing -z, 2 x 50 points on a 0.3-spaced grid) is explained by two opposite targets at
+// no cost, the paper's situation 2; their planes never meet, so it is not an edge. Two faces that
+// meet at 90 degrees, or at 15 degrees (a thin crease), inside the ball stay in the zone.
+TEST(EdgeZone, FacesThatDoNotMeetInTheBallAreSheets) {
+  auto ball = [](const std::vector<Eigen::Vector3d>& pos, const std::vector<Eigen::Vector3d>& nor) {
+    ThreeGroups g(static_cast<int>(pos.size()), [&](int, int j) -> Eigen::RowVector3d { return nor[static_cast<std::size_t>(j)].transpose(); });
+    for (int c = 0; c < 3; ++c)
+      for (std::size_t j = 0; j < pos.size(); ++j)
+        g.P.row(static_cast<Eigen::Index>(c * pos.size() + j)) = (pos[j] + Eigen::Vector3d(10.0 * c, 0, 0)).transpose();
+    return g;
+  };
+  std::vector<Eigen::Vector3d> pos, nor;
+  auto face = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& u, const Eigen::Vector3d& v, const Eigen::Vector3d& n) {
+    for (int a = -2; a <= 2; ++a)
+      for (int b = -4; b <= 5; ++b) {
+        pos.push_back(o + 0.3 * a * u + 0.3 * b * v);
+        nor.push_back(n);
+      }
+  };
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+  face(Eigen::Vector3d::Zero(), X, Y, Z);
+  face(1.5 * Z, X, Y, -Z);
+  const ThreeGroups wall = ball(pos, nor);
+  EdgeZoneParams ours, paper;
+  paper.faces_meet = false;
+  const EdgeZoneResult a = edge_zone(wall.P, wall.N, wall.nb, ours), b = edge_zone(wall.P, wall.N, wall.nb, paper);
+  EXPECT_NEAR(a.angle_deg[0], 180.0, 1e-6);
+  EXPECT_EQ(a.count, 0u);
+  EXPECT_EQ(a.sheets, wall.P.rows() + 0u);
+  EXPECT_EQ(b.count, wall.P.rows() + 0u);  // the paper: all in the zone
+  EXPECT_EQ(b.sheets, 0u);
+  // Two faces meeting along the y axis: at 90 degrees (z = 0 facing +z and x = 0 facing +x), and
+  // at 15 degrees (the second face tilted 15 degrees from the first, facing away from it).
+  for (const double deg : {90.0, 15.0}) {
+    pos.clear();
+    nor.clear();
+    const double t = deg * M_PI / 180;
+    const Eigen::Vector3d u(std::cos(t), 0, std::sin(t)), n2(std::sin(t), 0, -std::cos(t));
+    for (int a = 1; a <= 5; ++a)
+      for (int b = -4; b <= 5; ++b) {
+        pos.push_back(0.3 * a * X + 0.3 * b * Y);
+        nor.push_back(Z);
+        pos.push_back(0.3 * a * u + 0.3 * b * Y);
+        nor.push_back(n2);
+      }
+    const ThreeGroups edge = ball(pos, nor);
+    const EdgeZoneResult e = edge_zone(edge.P, edge.N, edge.nb, ours);
+    EXPECT_EQ(e.sheets, 0u) << deg;
+    EXPECT_EQ(e.count, edge.P.rows() + 0u) << deg;
+    EXPECT_NEAR(e.angle_deg[0], 180.0 - deg, 1e-6) << deg;
+  }
+}
+
 TEST(EdgeZone, CornerTargetsAdmitCornersButNotSheetsOrTubes) {
   const int k = 24;
   const Eigen::RowVector3d axes[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
@@ -219,6 +281,7 @@ TEST(EdgeZone, CornerTargetsAdmitCornersButNotSheetsOrTubes) {
   const Neighbourhoods& nb = g.nb;
   EdgeZoneParams paper;
   paper.corner_targets = false;
+  paper.faces_meet = false;
   const EdgeZoneResult a = edge_zone(P, N, nb, paper);
   EXPECT_GT(a.angle_deg[0], 30);
   EXPECT_GT(a.cost[0], 0.25);  // situation 3
@@ -235,7 +298,7 @@ TEST(EdgeZone, CornerTargetsAdmitCornersButNotSheetsOrTubes) {
   }
   EXPECT_EQ(b.corner, static_cast<std::size_t>(k));
   EXPECT_EQ(b.count, static_cast<std::size_t>(k));
-  EXPECT_EQ(b.thin, static_cast<std::size_t>(2 * k));
+  EXPECT_EQ(b.thin + b.sheets, static_cast<std::size_t>(2 * k));
   EXPECT_EQ(b.cost[0], a.cost[0]);  // Cost and Angle stay the two-target ones
   // A corner whose targets must lie at most 60 degrees apart is none.
   EdgeZoneParams narrow;
