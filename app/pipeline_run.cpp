@@ -113,14 +113,14 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     out["reconstruction"] = {{"valid", r.valid}, {"faces_changed_by_repair", r.repair.changes()},
                              {"holes_unfilled", r.repair.holes_unfilled},
                              {"holes_ear_clipped", r.repair.holes_ear_clipped}, {"feature_lines", r.features.size()},
-                             {"delta", r.delta}};
+                             {"delta", r.delta}, {"base_depth", r.base_stats.depth}};
   } else if (rm == "spr") {
     const double delta = cfg.reconstruction.resolved_delta(consolidated.P);  // as pipeline::reconstruct
     pipeline::BaseSurfaceResult b = pipeline::base_surface(consolidated, cfg.reconstruction.base, delta);
     mesh = std::move(b.mesh);
     if (gt && gt->mesh) base_mesh = mesh;
     out["times"].update({{"spr", b.seconds}, {"reconstruction", b.seconds}});
-    out["reconstruction"] = {{"removed_components", b.removed_components}, {"delta", delta}};
+    out["reconstruction"] = {{"removed_components", b.removed_components}, {"delta", delta}, {"base_depth", b.depth}};
   } else {
     const baselines::ReconstructionOutput o =
         registry.reconstruction(rm, cfg.reconstruction_method_params, "methods.reconstruction")(consolidated);

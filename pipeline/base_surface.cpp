@@ -3,6 +3,7 @@
 #include "pipeline/base_surface.h"
 
 #include "core/errors.h"
+#include "core/knn.h"
 #include "core/log.h"
 #include "core/stopwatch.h"
 #include "pipeline/mesh_check.h"
@@ -13,6 +14,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -21,7 +23,8 @@ namespace rfeps::pipeline {
 
 void BaseSurfaceParams::validate() const {
   auto fail = [](const std::string& m) { throw InvalidInputError("base surface parameters: " + m); };
-  if (depth < 4 || depth > 12) fail("depth must be in [4, 12], got " + std::to_string(depth));
+  if (depth != 0 && (depth < 4 || depth > 12))
+    fail("depth must be 0 (automatic) or in [4, 12], got " + std::to_string(depth));
   if (!(scale >= 1.0 && scale <= 4.0)) fail("scale must be in [1, 4], got " + std::to_string(scale));
   if (!(density_trim_quantile >= 0.0 && density_trim_quantile < 1.0))
     fail("density_trim_quantile must be in [0, 1), got " + std::to_string(density_trim_quantile));
@@ -66,7 +69,19 @@ int filter_components(TriangleMesh& mesh, bool largest_only, double fraction) {
   return removed;
 }
 
-TriangleMesh open3d_poisson(const PointCloud& cloud, const BaseSurfaceParams& p, int& trimmed) {
+// BaseSurfaceParams::depth 0: the starting depth, the share of the points on thin walls or slots
+// above which a level is added, and the width in cells that an indicator function resolves.
+constexpr int kStartDepth = 6;
+constexpr double kThinShare = 0.02;
+constexpr double kResolvedCells = 2.0;
+
+// The octree's cell width at `depth` (Open3D: the bounding cube of the points, scaled by `scale`).
+double cell_width(const PointCloud& cloud, double scale, int depth) {
+  const Eigen::RowVector3d ext = cloud.P.colwise().maxCoeff() - cloud.P.colwise().minCoeff();
+  return scale * ext.maxCoeff() / std::ldexp(1.0, depth);
+}
+
+TriangleMesh open3d_poisson(const PointCloud& cloud, const BaseSurfaceParams& p, int depth, int& trimmed) {
   open3d::geometry::PointCloud pcd;
   const auto n = static_cast<std::size_t>(cloud.size());
   pcd.points_.resize(n);
@@ -76,7 +91,7 @@ TriangleMesh open3d_poisson(const PointCloud& cloud, const BaseSurfaceParams& p,
     pcd.normals_[i] = cloud.N.row(static_cast<Eigen::Index>(i)).transpose();
   }
   auto [mesh, density] = open3d::geometry::TriangleMesh::CreateFromPointCloudPoisson(
-      pcd, static_cast<std::size_t>(p.depth), 0.0f, static_cast<float>(p.scale), p.linear_fit,
+      pcd, static_cast<std::size_t>(depth), 0.0f, static_cast<float>(p.scale), p.linear_fit,
       p.threads > 0 ? p.threads : -1);
   if (!mesh || mesh->triangles_.empty())
     throw InvalidInputError("base surface: screened Poisson returned an empty surface");
@@ -105,6 +120,44 @@ TriangleMesh open3d_poisson(const PointCloud& cloud, const BaseSurfaceParams& p,
 
 }  // namespace
 
+double thin_feature_fraction(const PointCloud& cloud, double width, double radius, int stride) {
+  if (!cloud.has_normals()) throw InvalidInputError("thin_feature_fraction: the cloud has no normals");
+  if (stride < 1) throw InvalidInputError("thin_feature_fraction: stride must be >= 1");
+  const Eigen::Index n = cloud.P.rows();
+  if (n == 0) return 0;
+  const KdTree tree(cloud.P);
+  const double cos_opposite = std::cos(30.0 * M_PI / 180.0);
+  std::vector<std::uint8_t> thin(static_cast<std::size_t>((n + stride - 1) / stride), 0);
+#pragma omp parallel
+  {
+    std::vector<int> idx;
+    std::vector<double> d2, behind, ahead;
+#pragma omp for schedule(dynamic, 64)
+    for (Eigen::Index t = 0; t < static_cast<Eigen::Index>(thin.size()); ++t) {
+      const Eigen::Index i = t * stride;
+      const Eigen::Vector3d p = cloud.P.row(i).transpose(), ni = cloud.N.row(i).transpose();
+      tree.radius(p, radius, idx, d2, false);
+      behind.clear();
+      ahead.clear();
+      for (int j : idx) {
+        if (cloud.N.row(j).dot(ni) >= -cos_opposite) continue;
+        const double h = (cloud.P.row(j).transpose() - p).dot(ni);
+        (h < 0 ? behind : ahead).push_back(std::abs(h));
+      }
+      const double need = 0.2 * static_cast<double>(idx.size());
+      const auto median_below = [&](std::vector<double>& v) {
+        if (static_cast<double>(v.size()) < need || v.empty()) return false;
+        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+        return v[v.size() / 2] < width;
+      };
+      thin[static_cast<std::size_t>(t)] = median_below(behind) || median_below(ahead);
+    }
+  }
+  std::size_t k = 0;
+  for (std::uint8_t c : thin) k += c;
+  return static_cast<double>(k) / static_cast<double>(thin.size());
+}
+
 BaseSurfaceResult base_surface(const PointCloud& cloud, const BaseSurfaceParams& params,
                                double delta) {
   params.validate();
@@ -117,8 +170,21 @@ BaseSurfaceResult base_surface(const PointCloud& cloud, const BaseSurfaceParams&
     throw InvalidInputError("base surface: the spacing delta must be positive, got " + std::to_string(delta));
   Stopwatch sw;
   BaseSurfaceResult r;
-  if (params.backend == PoissonBackend::Open3DScreened)
-    r.mesh = open3d_poisson(cloud, params, r.trimmed_vertices);
+  if (params.backend == PoissonBackend::Open3DScreened) {
+    r.depth = params.depth;
+    if (r.depth == 0) {
+      // Automatic depth (BaseSurfaceParams::depth): finer while thin walls or slots need it and the
+      // sampling supports it.
+      r.depth = kStartDepth;
+      const double radius = kResolvedCells * cell_width(cloud, params.scale, kStartDepth);
+      for (;;) {
+        r.thin_fraction = thin_feature_fraction(cloud, kResolvedCells * cell_width(cloud, params.scale, r.depth), radius);
+        if (r.thin_fraction <= kThinShare || r.depth >= 12 || cell_width(cloud, params.scale, r.depth + 1) < delta) break;
+        ++r.depth;
+      }
+    }
+    r.mesh = open3d_poisson(cloud, params, r.depth, r.trimmed_vertices);
+  }
   else
     r.mesh = detail::cgal_poisson(cloud, params, delta);
   remove_unreferenced_vertices(r.mesh);
@@ -133,7 +199,7 @@ BaseSurfaceResult base_surface(const PointCloud& cloud, const BaseSurfaceParams&
     r.flipped = true;
   }
   r.seconds = sw.seconds();
-  log_info("base surface: ", r.mesh.V.rows(), " vertices, ", r.mesh.F.rows(), " faces, ",
+  log_info("base surface: depth ", r.depth, ", ", r.mesh.V.rows(), " vertices, ", r.mesh.F.rows(), " faces, ",
            r.removed_components, " components removed, ", r.seconds, " s");
   return r;
 }

@@ -23,16 +23,22 @@ enum class PoissonBackend {
 struct BaseSurfaceParams {
   /// Implementation (paper: screened Poisson).
   PoissonBackend backend = PoissonBackend::Open3DScreened;
-  /// Open3D: maximum octree depth (grid resolution 2^depth over the scaled bounding cube).
-  /// Default 6, chosen by measurement (50K points, 2 cores, median of 3): SPR takes 1.0 s at
-  /// depth 6, 2.9 s at 7, 6.2 s at 8 (Open3D 0.16, mostly serial); the final mesh (whose vertices
-  /// are the input points) is identical in quality on the clean cube/block/L-bracket at 6, 7, 8
-  /// (closed, GT genus, no repair, all 12 cube edges), and on raw 0.5%-noise input depth 6 needs
-  /// no repair where 7 and 8 needed 25 and 535 face changes (the finer surface follows the
-  /// noise). Depth 5 (0.4 s) already needs repairs on the clean block and L-bracket.
-  /// The base surface only guides the connectivity: thin parts thinner than ~2 grid cells
-  /// (2 x 1.1/2^depth of the bounding cube) need a larger depth.
-  int depth = 6;
+  /// Open3D: maximum octree depth (grid resolution 2^depth over the scaled bounding cube); 0 =
+  /// automatic (our deviation, the default since rfeps-consolidation-11; the paper gives no
+  /// depth). Depth 6 was chosen by measurement (50K points, 2 cores, median of 3): SPR takes 1.0 s
+  /// at depth 6, 2.9 s at 7, 6.2 s at 8 (Open3D 0.16, mostly serial); the final mesh (whose
+  /// vertices are the input points) is identical in quality on the clean cube/block/L-bracket at
+  /// 6, 7, 8, and on raw 0.5%-noise input depth 6 needs no repair where 7 and 8 needed 25 and 535
+  /// face changes (the finer surface follows the noise). But an indicator function cannot hold a
+  /// wall or a slot thinner than about two cells: at depth 6 (cells of 2-3 delta at 50K points)
+  /// the two sheets of a thin wall merge or tunnel, and the restricted dual inherits it (clean
+  /// 50K: ABC cap abc8, walls 1.7 delta, genus 62 at depth 6, 1 = the GT's at 7; rotor genus 21 ->
+  /// 4). The automatic depth starts at 6 and goes one level finer while more than 2% of the points
+  /// lie on a wall or slot thinner than two cells (thin_feature_fraction) and the finer cells are
+  /// still at least delta wide (finer cells than the sampling leave empty cells, and the
+  /// surface breaks up: abc8 at depth 8, CD x1e4 1.24 against 0.11 at 7). Thick parts stay at 6
+  /// and its cost.
+  int depth = 0;
   /// Open3D: ratio between the reconstruction cube and the points' bounding cube (>= 1).
   double scale = 1.1;
   /// Open3D: linear interpolation of the implicit function at iso-surface extraction.
@@ -69,6 +75,8 @@ struct BaseSurfaceResult {
   TriangleMesh mesh;             ///< closed (unless trimmed) triangle mesh, outward oriented
   int removed_components = 0;    ///< components dropped (keep_largest_component / min_component_area_fraction)
   int trimmed_vertices = 0;      ///< vertices removed by density trimming
+  int depth = 0;                 ///< the octree depth used (Open3D backend)
+  double thin_fraction = -1;     ///< automatic depth: thin_feature_fraction at the depth used (-1: fixed depth)
   bool flipped = false;          ///< the library's orientation was inward and was reversed
   double seconds = 0.0;          ///< wall time
 };
@@ -80,6 +88,14 @@ struct BaseSurfaceResult {
 ///         library returns an empty surface.
 BaseSurfaceResult base_surface(const PointCloud& cloud, const BaseSurfaceParams& params,
                                double delta);
+
+/// The fraction of the points of an oriented cloud that lie on a wall or a slot thinner than
+/// `width`: the points whose ball of radius `radius` holds a second sheet facing the opposite way
+/// (at least a fifth of the ball's points with normals within 30 degrees of antiparallel, behind
+/// the point for a wall, in front of it for a slot; single stray points with flipped normals are
+/// no sheet) at a median distance along the normal below `width`. Every `stride`-th point is
+/// tested (the fraction is a statistic of the whole cloud). Exposed for tests.
+double thin_feature_fraction(const PointCloud& cloud, double width, double radius, int stride = 4);
 
 namespace detail {
 /// CGAL backend (base_surface_cgal.cpp). Returns a mesh with outward orientation.

@@ -2,6 +2,8 @@
 // without edge points, RPD vs RVD, and degenerate inputs.
 #include "pipeline/reconstruct.h"
 #include "recon_fixtures.h"
+#include "analytic_shapes.h"
+#include "pipeline/mesh_check.h"
 
 #include "core/errors.h"
 
@@ -249,4 +251,58 @@ TEST(BaseSurface, CgalBackendReconstructsTheSphere) {
   EXPECT_GT(signed_volume(r.base_mesh.V, r.base_mesh.F), 0.9 * 4.0 / 3.0 * M_PI);
   EXPECT_TRUE(r.valid);
   EXPECT_EQ(r.check.genus, 0);
+}
+
+// BaseSurfaceParams::depth 0 (automatic): thin_feature_fraction finds the points of a hollow box
+// whose wall is thinner than the width asked for, and none on a solid box.
+TEST(BaseSurface, ThinFeatureFractionOfAHollowAndASolidBox) {
+  const test::AnalyticShape shell =
+      test::hollow_box(Eigen::Vector3d::Constant(-0.5), Eigen::Vector3d::Constant(0.5), 0.04, "shell");
+  const gt::SurfaceSamples s = gt::sample_surface(shell.mesh, 20000, 5);
+  PointCloud c;
+  c.P = s.P;
+  c.N = s.N;
+  // Every point of the wall (all of them, but those within 0.1 of an edge whose ball sees the
+  // perpendicular face too) has the other sheet 0.04 behind it.
+  EXPECT_GT(thin_feature_fraction(c, 0.05, 0.1), 0.8);
+  EXPECT_EQ(thin_feature_fraction(c, 0.03, 0.1), 0.0);  // thicker than asked
+  const test::AnalyticShape solid = test::box(Eigen::Vector3d::Constant(-0.5), Eigen::Vector3d::Constant(0.5));
+  const gt::SurfaceSamples t = gt::sample_surface(solid.mesh, 20000, 5);
+  PointCloud d;
+  d.P = t.P;
+  d.N = t.N;
+  EXPECT_EQ(thin_feature_fraction(d, 0.05, 0.1), 0.0);
+  PointCloud bare;
+  bare.P = s.P;
+  EXPECT_THROW(thin_feature_fraction(bare, 0.05, 0.1), InvalidInputError);
+}
+
+// The automatic depth stays at 6 on a solid box and goes to 7 where the walls are thinner than
+// two cells of depth 6 (a hollow box whose 0.03 wall is 1.7 cells of 1.1 / 64), which then comes out
+// as its two closed sheets, but only where the cells of depth 7 (1.1 / 128 = 0.0086) are at least
+// the spacing: 50K samples of the box are 0.011 apart, so the test passes a finer spacing too.
+TEST(BaseSurface, AutomaticDepthFollowsThinWalls) {
+  double delta = 0;
+  PointCloud solid = test::cube_cloud(20000, 3, &delta);
+  const BaseSurfaceResult a = base_surface(solid, BaseSurfaceParams{}, delta);
+  EXPECT_EQ(a.depth, 6);
+  const test::AnalyticShape shell =
+      test::hollow_box(Eigen::Vector3d::Constant(-0.5), Eigen::Vector3d::Constant(0.5), 0.03, "shell");
+  const gt::SurfaceSamples s = gt::sample_surface(shell.mesh, 50000, 5);
+  PointCloud c;
+  c.P = s.P;
+  c.N = s.N;
+  const double d = average_spacing(c.P, 6);
+  EXPECT_GT(d, 1.1 / 128);
+  EXPECT_EQ(base_surface(c, BaseSurfaceParams{}, d).depth, 6);  // the sampling does not support 7
+  const BaseSurfaceResult b = base_surface(c, BaseSurfaceParams{}, 0.008);
+  EXPECT_EQ(b.depth, 7);
+  EXPECT_GT(b.thin_fraction, -1.0);
+  std::vector<int> comp;
+  EXPECT_EQ(face_components(b.mesh.F, comp), 2);
+  BaseSurfaceParams fixed;
+  fixed.depth = 6;
+  const BaseSurfaceResult f = base_surface(c, fixed, d);
+  EXPECT_EQ(f.depth, 6);
+  EXPECT_EQ(f.thin_fraction, -1.0);
 }
