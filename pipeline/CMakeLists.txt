@@ -1,5 +1,6 @@
 add_library(rfeps_pipeline
   neighbourhood.cpp
+  orient_normals.cpp
   pca_normals.cpp
   ray_parity.cpp
   denoise.cpp

@@ -44,19 +44,17 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
 
   Similarity sim;
   Points P;
-  Points N_sorted;          // the input normals in processing order (when spatial_order)
-  std::vector<int> order;  // order[k] = input row processed k-th (empty: the input order)
+  Points N_sorted;          // the input normals in processing order
+  std::vector<int> order;  // order[k] = input row processed k-th
   NeighbourhoodResult nbr;
   {
     ScopedTimer t(T.t0);
-    if (params.normalize) sim = fit_normalization(cloud.P, Normalization::UnitCube);
+    sim = fit_normalization(cloud.P, Normalization::UnitCube);
     P = cloud.P;
     sim.apply(P);
-    if (params.spatial_order) {
-      order = morton_order(P);
-      P = permute_rows(P, order);
-      N_sorted = permute_rows(cloud.N, order);
-    }
+    order = morton_order(P);
+    P = permute_rows(P, order);
+    N_sorted = permute_rows(cloud.N, order);
     nbr = build_neighbourhoods(P, params.neighbourhood);
   }
   const Points& input_normals = order.empty() ? cloud.N : N_sorted;
@@ -97,7 +95,9 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   NormalRegularizationResult nr;
   {
     ScopedTimer t(T.t3);
-    nr = regularize_normals(d.P, d.N, nbr.nb, ez.in_zone, params.normal_regularization, nbr.r);
+    NormalRegularizationParams nrp = params.normal_regularization;
+    nrp.epsilon = params.edge_zone.epsilon;  // eq:three's epsilon is eq:edge_zone's
+    nr = regularize_normals(d.P, d.N, nbr.nb, ez.in_zone, nrp, nbr.r);
   }
   report(0.65);
 
@@ -105,7 +105,6 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   {
     ScopedTimer t(T.t4);
     rp = refine_points(d.P, nr.N, nbr.nb, nbr.delta, ez.in_zone, params.refine_points);
-    nr.N = rp.N;  // refined where refine_points.free_normals, else unchanged
     if (params.renormalize_after_refinement)
       renormalize_off_zone(rp.P, nbr.nb, ez.in_zone, params.denoise.sharp_curvature_f, nr.N);
   }
@@ -141,7 +140,7 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   if (!order.empty() || filled) {
     // Edge points by their source's input row; the points fill_edge_gaps inserted after the
     // generated one, by the far end of their gap and their place in it: an order that depends on
-    // neither the layout (spatial_order) nor the threads.
+    // neither the layout (the processing order) nor the threads.
     std::vector<int> by_source(static_cast<std::size_t>(m));
     for (std::size_t e = 0; e < by_source.size(); ++e) by_source[e] = static_cast<int>(e);
     std::stable_sort(by_source.begin(), by_source.end(), [&](int a, int b) {

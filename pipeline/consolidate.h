@@ -4,7 +4,10 @@
 /// normal initialization (eq:denoise_init), edge zone (eq:edge_zone), normal regularization
 /// (eq:three), point refinement (eq:refinement) and edge-point generation (equa:6).
 /// The input is mapped to the paper's frame ([-0.5,0.5]^3, longest side 1) for the computation and
-/// the output is mapped back to the input's frame.
+/// the output is mapped back to the input's frame. The points are processed in Morton (Z-curve)
+/// order (core/spatial_order.h) for cache locality, and the outputs come back in the input order
+/// (edge points ordered by their source point): a memory layout, not a change of the method (a
+/// permuted input gives the permuted output up to floating-point round-off).
 
 #include "core/log.h"
 #include "core/types.h"
@@ -21,18 +24,10 @@
 namespace rfeps::pipeline {
 
 struct ConsolidationParams {
-  /// Normalize the input into [-0.5,0.5]^3 before computing (paper); false computes in the input
-  /// frame (epsilon of eq:edge_zone and the Paper form of eq:denoise_init then change meaning).
-  bool normalize = true;
   /// After step 4, re-estimate the normals of the off-edge points as sharp PCA normals of the
   /// refined positions (oriented as before) for step 5 (our deviation; false = the paper, where
   /// step 5 uses the step-1 normals of off-edge neighbours).
   bool renormalize_after_refinement = true;
-  /// Process the points in Morton (Z-curve) order (core/spatial_order.h) for cache locality; the
-  /// outputs come back in the input order (edge points ordered by their source point). A memory
-  /// layout choice, not a change of the method: results differ from `false` only by floating-point
-  /// round-off of sums taken in another order and by ties broken by index.
-  bool spatial_order = true;
   NeighbourhoodParams neighbourhood;                 ///< step 0: delta, r-balls
   DenoiseParams denoise;                             ///< step 1
   EdgeZoneParams edge_zone;                          ///< step 2

@@ -21,20 +21,12 @@ double filter_cosine(const DenoiseParams& p) { return std::cos(p.filter_angle_de
 void DenoiseParams::validate() const {
   if (!(xi >= 0) || !std::isfinite(xi)) throw InvalidInputError("denoise.xi must be finite and >= 0");
   if (max_iterations < 0) throw InvalidInputError("denoise.max_iterations must be >= 0");
-  if (filter_first_iterations < 0) throw InvalidInputError("denoise.filter_first_iterations must be >= 0");
-  if (!(relative_tolerance >= 0)) throw InvalidInputError("denoise.relative_tolerance must be >= 0");
-  if (memory < 1) throw InvalidInputError("denoise.memory must be >= 1");
   if (!(filter_angle_deg >= 0 && filter_angle_deg < 90))
     throw InvalidInputError("denoise.filter_angle_deg must be in [0, 90)");
   if (!(max_offset_noise >= 0) || !std::isfinite(max_offset_noise))
     throw InvalidInputError("denoise.max_offset_noise must be finite and >= 0");
   if (!(sharp_curvature_f >= 0) || !std::isfinite(sharp_curvature_f))
     throw InvalidInputError("denoise.sharp_curvature_f must be finite and >= 0");
-  try {
-    patch_orientation.validate();
-  } catch (const InvalidInputError& e) {
-    throw InvalidInputError(std::string("denoise.") + e.what());
-  }
 }
 
 DenoiseObjective::DenoiseObjective(const Points& P, const Neighbourhoods& nb, double delta,
@@ -217,7 +209,7 @@ namespace {
 detail::LbfgsOutcome minimize(DenoiseObjective& obj, Eigen::VectorXd& x, const DenoiseParams& p, double& f0) {
   Eigen::VectorXd g;
   f0 = obj(x, &g);
-  return detail::lbfgs_minimize(obj, x, f0, p.memory, p.relative_tolerance, p.max_iterations, "denoise");
+  return detail::lbfgs_minimize(obj, x, f0, p.max_iterations, "denoise");
 }
 
 }  // namespace
@@ -246,10 +238,9 @@ DenoiseResult denoise(const Points& P, const Neighbourhoods& nb, double delta, c
   // orientation does not matter).
   if (params.filter_angle_deg > 0) {
     Points sharp = sharp_pca_normals(P, nb);
-    if (params.filter_source == FilterSource::Denoised) {
+    {
       DenoiseParams first = params;
       first.filter_angle_deg = 0;
-      if (params.filter_first_iterations > 0) first.max_iterations = params.filter_first_iterations;
       // The first run needs no orientation (only |n . n'| is used below): it starts from the
       // (oriented or not) PCA normals N and gives the sharp normals of its denoised points.
       DenoiseObjective o1(P, nb, delta, first);

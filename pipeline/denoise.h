@@ -16,6 +16,7 @@
 #include "core/knn.h"
 #include "core/types.h"
 #include "pipeline/neighbourhood.h"
+#include "pipeline/orient_normals.h"
 #include "pipeline/pca_normals.h"
 
 #include <Eigen/Core>
@@ -33,15 +34,6 @@ enum class DenoiseScaling {
   /// eps_i / delta, i.e. sum_i ||M_i n_i||^2 / (|N_i| delta^2)^2 + xi sum_i (eps_i/delta)^2,
   /// independent of the sampling density and of the length unit.
   Normalized,
-};
-
-/// Which normals decide the feature-preserving neighbourhoods of DenoiseParams::filter_angle_deg.
-enum class FilterSource {
-  Input,     ///< sharp_pca_normals of the input points
-  /// Per point, the input's sharp normal where the sharp normal of a first, unfiltered run of
-  /// step 1 agrees with it within filter_angle_deg, else that first run's normal (twice the time).
-  /// These are also the normals the optimization starts from.
-  Denoised,
 };
 
 struct DenoiseParams {
@@ -104,24 +96,21 @@ struct DenoiseParams {
   double sharp_curvature_f = 30.0;
   /// Feature-preserving neighbourhoods for eq:denoise_init (our deviation; 0 = the paper, where
   /// every r-ball neighbour enters M_i). When > 0, p_j enters M_i only if the filter normals of
-  /// p_i and p_j (unoriented; see filter_source, built on sharp_pca_normals of the input) are
+  /// p_i and p_j (unoriented) are
   /// within this angle (degrees), the Normalized scaling divides by the number of neighbours
   /// kept, and the optimization starts from the filter normals (oriented like the PCA ones)
   /// instead of the PCA normals, so that a clean piecewise-planar input is a minimizer (eps = 0).
   /// Without it
   /// the minimizer bends the two faces of a clean sharp edge towards each other (points within
   /// 0.5 delta of a clean cube edge move 0.20 delta off their face plane).
-  /// Default 30 (= the pi/6 of eq:refinement's Neigh'); measured: see xi.
+  /// Default 30 (= the pi/6 of eq:refinement's Neigh'); measured: see xi. The filter normals are,
+  /// per point, the input's sharp normal where the sharp normal of a first, unfiltered solve of
+  /// eq:denoise_init agrees with it within this angle, else the first solve's (the sharp normals
+  /// of a noisy input alone exclude too many neighbours at 1% noise: CD x1e4 0.588 vs 0.489
+  /// without the filter, xi 0.1); the first solve runs as many iterations as the second (10
+  /// instead of 30 saved a third of step 1 but cost EF1 at 0.5%, 0.373 vs 0.393, and F1 at 1%,
+  /// 0.429 vs 0.461, over the 7 models of xi).
   double filter_angle_deg = 30.0;
-  /// The normals of the filter_angle_deg test (see FilterSource). Default Denoised: the sharp
-  /// normals of a noisy input alone exclude too many neighbours at 1% noise (Input, xi 0.1:
-  /// CD x1e4 0.588 vs 0.489 without the filter).
-  FilterSource filter_source = FilterSource::Denoised;
-  /// L-BFGS iteration cap of the first, unfiltered run of FilterSource::Denoised (it only supplies
-  /// the filter's normals). 0 = max_iterations. Measured (7 models, as for xi): 10 instead of 30
-  /// saves a third of step 1 but costs EF1 at 0.5% noise (0.373 vs 0.393) and F1 at 1% (0.429 vs
-  /// 0.461); clean and 0.25% are unchanged.
-  int filter_first_iterations = 0;
   /// Offsets bounded by the noise (our deviation; 0 = off, the paper; default 6 since
   /// rfeps-consolidation-4): after the optimization and the orientation, each |eps_i| is capped at
   /// max_offset_noise x sigma, sigma the noise estimated on the input's r-balls
@@ -158,12 +147,8 @@ struct DenoiseParams {
   /// 3.15e-5 on the block) in half the time, and the same clean-edge accuracy; with xi 0.01 and
   /// the feature filter, 30 (see xi).
   int max_iterations = 30;
-  /// L-BFGS stops when the objective decreased by less than this fraction over 3 iterations.
-  double relative_tolerance = 1e-5;
-  /// L-BFGS memory (number of correction pairs).
-  int memory = 6;
-  /// Throws InvalidInputError on xi < 0, negative iteration counts, memory < 1, tolerance < 0,
-  /// filter_angle_deg outside [0, 90) or a negative or non-finite max_offset_noise.
+  /// Throws InvalidInputError on xi < 0, a negative iteration count, filter_angle_deg outside
+  /// [0, 90), or a negative or non-finite max_offset_noise or sharp_curvature_f.
   void validate() const;
 };
 

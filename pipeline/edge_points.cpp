@@ -16,21 +16,8 @@ void EdgePointsParams::validate() const {
   if (!(mu > 0) || !std::isfinite(mu)) throw InvalidInputError("edge_points.mu must be finite and > 0");
   if (!(max_shift >= 0) || !std::isfinite(max_shift)) throw InvalidInputError("edge_points.max_shift must be >= 0 (units of the ball radius r; 0 = off)");
   if (min_other_side < 0) throw InvalidInputError("edge_points.min_other_side must be >= 0");
-  if (!(other_side_angle_deg > 0 && other_side_angle_deg < 180))
-    throw InvalidInputError("edge_points.other_side_angle_deg must be in (0,180)");
-  if (!(truncation > 0 && truncation < 1)) throw InvalidInputError("edge_points.truncation must be in (0,1)");
   if (!(fill_gap_length >= 0) || !std::isfinite(fill_gap_length))
     throw InvalidInputError("edge_points.fill_gap_length must be finite and >= 0 (units of delta; 0 = off)");
-  if (!(fill_spacing > 0) || !std::isfinite(fill_spacing))
-    throw InvalidInputError("edge_points.fill_spacing must be finite and > 0");
-  if (!(fill_angle_deg > 0 && fill_angle_deg < 90))
-    throw InvalidInputError("edge_points.fill_angle_deg must be in (0,90)");
-  if (!(fill_residual_factor >= 0) || !std::isfinite(fill_residual_factor))
-    throw InvalidInputError("edge_points.fill_residual_factor must be finite and >= 0 (0 = trust every edge point)");
-  if (!(fill_residual_floor >= 0) || !std::isfinite(fill_residual_floor))
-    throw InvalidInputError("edge_points.fill_residual_floor must be finite and >= 0 (units of delta)");
-  if (!(fill_junction_lateral >= 0) || !std::isfinite(fill_junction_lateral))
-    throw InvalidInputError("edge_points.fill_junction_lateral must be finite and >= 0 (units of delta; 0 = off)");
 }
 
 namespace {
@@ -52,10 +39,9 @@ Eigen::Vector3d solve_sym3(double a00, double a01, double a02, double a11, doubl
          inv;
 }
 
-// Accumulates and solves equa:6 around p (relative coordinates for accuracy). truncation > 0
-// selects EdgePointSolve::Truncated.
+// Accumulates and solves equa:6 around p (relative coordinates for accuracy).
 template <class Fn>
-Eigen::Vector3d solve_around(const Eigen::Vector3d& p, std::size_t k, Fn&& get, double mu, double truncation = 0) {
+Eigen::Vector3d solve_around(const Eigen::Vector3d& p, std::size_t k, Fn&& get, double mu) {
   double a00 = mu, a01 = 0, a02 = 0, a11 = mu, a12 = 0, a22 = mu;
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   for (std::size_t t = 0; t < k; ++t) {
@@ -69,33 +55,10 @@ Eigen::Vector3d solve_around(const Eigen::Vector3d& p, std::size_t k, Fn&& get, 
     a22 += nj.z() * nj.z();
     b += nj * nj.dot(pj - p);
   }
-  if (truncation > 0) {
-    Eigen::Matrix3d A;
-    A << a00 - mu, a01, a02, a01, a11 - mu, a12, a02, a12, a22 - mu;
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(A);  // iterative: accurate small eigenvalues
-    const double top = es.eigenvalues()(2);
-    Eigen::Vector3d y = Eigen::Vector3d::Zero();
-    for (int c = 0; c < 3; ++c) {
-      const double l = es.eigenvalues()(c);
-      if (l >= truncation * top) y += es.eigenvectors().col(c) * (es.eigenvectors().col(c).dot(b) / (l + mu));
-    }
-    return p + y;
-  }
   return p + solve_sym3(a00, a01, a02, a11, a12, a22, b);
 }
 
 }  // namespace
-
-Eigen::Vector3d solve_edge_point_truncated(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& Pj,
-                                           const std::vector<Eigen::Vector3d>& Nj, double mu, double truncation) {
-  if (Pj.size() != Nj.size()) throw InvalidInputError("solve_edge_point: positions and normals differ in size");
-  if (!(mu > 0)) throw InvalidInputError("solve_edge_point: mu must be > 0");
-  if (!(truncation > 0 && truncation < 1)) throw InvalidInputError("solve_edge_point: truncation must be in (0,1)");
-  return solve_around(p, Pj.size(), [&](std::size_t t, Eigen::Vector3d& pj, Eigen::Vector3d& nj) {
-    pj = Pj[t];
-    nj = Nj[t];
-  }, mu, truncation);
-}
 
 Eigen::Vector3d solve_edge_point(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& Pj,
                                  const std::vector<Eigen::Vector3d>& Nj, double mu) {
@@ -121,7 +84,7 @@ EdgePointsResult generate_edge_points(const Points& P, const Points& N, const Ne
   Points Z(m, 3);
   std::vector<char> keep(src.size(), 1);
   const double max_shift = params.max_shift * r;
-  const double cos_other = std::cos(params.other_side_angle_deg * 3.14159265358979323846 / 180.0);
+  const double cos_other = std::cos(kOtherSideAngleDeg * 3.14159265358979323846 / 180.0);
 #pragma omp parallel for schedule(static)
   for (Eigen::Index t = 0; t < m; ++t) {
     const auto i = static_cast<std::size_t>(src[static_cast<std::size_t>(t)]);
@@ -130,7 +93,7 @@ EdgePointsResult generate_edge_points(const Points& P, const Points& N, const Ne
     const Eigen::Vector3d z = solve_around(p, nb.count(i), [&](std::size_t q, Eigen::Vector3d& pj, Eigen::Vector3d& nj) {
       pj = P.row(first[q]).transpose();
       nj = N.row(first[q]).transpose();
-    }, params.mu, params.solve == EdgePointSolve::Truncated ? params.truncation : 0.0);
+    }, params.mu);
     Z.row(t) = z.transpose();
     if (max_shift > 0 && (z - p).norm() > max_shift) keep[static_cast<std::size_t>(t)] = 0;
     if (params.min_other_side > 0) {
@@ -192,25 +155,23 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
     // The RMS residual per plane (of equa:6 at z_t), for the trust test below.
     resid[static_cast<std::size_t>(t)] = std::sqrt(rr / static_cast<double>(std::max<std::size_t>(1, nb.count(i))));
   }
-  // Untrusted edge points (fill_residual_factor) start no link; they may end one, like points
+  // Untrusted edge points (kFillResidualFactor) start no link; they may end one, like points
   // without a line direction, with the chord's direction at that end.
   std::vector<char> trusted(static_cast<std::size_t>(m), 1);
-  if (params.fill_residual_factor > 0) {
+  {
     std::vector<double> v;
     for (Eigen::Index t = 0; t < m; ++t)
       if (line[static_cast<std::size_t>(t)]) v.push_back(resid[static_cast<std::size_t>(t)]);
     if (!v.empty()) {
       std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-      const double limit = std::max(params.fill_residual_factor * v[v.size() / 2], params.fill_residual_floor * delta);
+      const double limit = std::max(kFillResidualFactor * v[v.size() / 2], kFillResidualFloor * delta);
       for (std::size_t t = 0; t < trusted.size(); ++t) trusted[t] = resid[t] <= limit;
     }
   }
   // 2. Nearest linked edge point ahead and behind each line point.
   const KdTree etree(ep.P);
   const double L = params.fill_gap_length * delta, lateral = delta;
-  const bool junctions = params.fill_junction_lateral > 0;
-  const double junction_lateral = params.fill_junction_lateral * delta;
-  const double cos_a = std::cos(params.fill_angle_deg * 3.14159265358979323846 / 180.0);
+  const double cos_a = std::cos(kFillAngleDeg * 3.14159265358979323846 / 180.0);
   std::vector<std::pair<int, int>> link(2 * static_cast<std::size_t>(m), {-1, -1});
 #pragma omp parallel
   {
@@ -219,14 +180,12 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
 #pragma omp for schedule(static)
     for (Eigen::Index t = 0; t < m; ++t) {
       const auto ut = static_cast<std::size_t>(t);
-      // An untrusted line point may only end the stretch up to a corner point on its line
-      // (fill_junction_lateral): the corner's side of the bracket carries no offset to copy.
-      if (!line[ut] || (!trusted[ut] && !junctions)) continue;
+      if (!line[ut] || !trusted[ut]) continue;
       const Eigen::Vector3d zt = ep.P.row(t).transpose();
       const Eigen::Vector3d& dt = dir[ut];
       etree.radius(zt, L, idx, d2);
       int best[2] = {-1, -1};
-      double best_d[2] = {0, 0}, best_off[2] = {0, 0};
+      double best_d[2] = {0, 0};
       for (std::size_t q = 0; q < idx.size(); ++q) {
         const int f = idx[q];
         const auto uf = static_cast<std::size_t>(f);
@@ -237,23 +196,19 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
         const double along = s.dot(dt);
         if (std::abs(along) < cos_a * D) continue;
         // A point without a line direction (a corner, where three faces pull it) or an untrusted one
-        // is a possible end; so is a trusted point of another line that lies on this one (a
-        // junction, fill_junction_lateral).
+        // is a possible end.
         const double off_line = (s - along * dt).norm();
-        if (line[uf] && trusted[uf] && (std::abs(s.dot(dir[uf])) < cos_a * D || std::abs(dt.dot(dir[uf])) < cos_a) &&
-            !(junctions && off_line <= junction_lateral))
+        if (line[uf] && trusted[uf] && (std::abs(s.dot(dir[uf])) < cos_a * D || std::abs(dt.dot(dir[uf])) < cos_a))
           continue;
         if (off_line > lateral) continue;
         const int side = along > 0 ? 0 : 1;
         if (best[side] < 0 || D < best_d[side]) {  // idx is sorted by distance: first wins ties
           best[side] = f;
           best_d[side] = D;
-          best_off[side] = off_line;
         }
       }
       for (int side = 0; side < 2; ++side)
-        if (best[side] >= 0 && best_d[side] > 2 * params.fill_spacing * delta &&
-            (trusted[ut] || (junctions && !line[static_cast<std::size_t>(best[side])] && best_off[side] <= junction_lateral)))
+        if (best[side] >= 0 && best_d[side] > 2 * kFillSpacing * delta)
           link[2 * ut + static_cast<std::size_t>(side)] = {std::min<int>(static_cast<int>(t), best[side]),
                                                            std::max<int>(static_cast<int>(t), best[side])};
     }
@@ -279,13 +234,12 @@ void fill_edge_gaps(EdgePointsResult& ep, const Points& P, const Points& N, cons
       // (An end without a line direction, or untrusted, gets the chord's: the curve is then
       // straight at that end.)
       const auto ua = static_cast<std::size_t>(a), ub = static_cast<std::size_t>(b);
-      // (A junction end, whose direction is another line's, gets the chord's too.)
       Eigen::Vector3d ta = line[ua] && trusted[ua] && std::abs(dir[ua].dot(s)) >= cos_a * D ? dir[ua] : s / D;
       Eigen::Vector3d tb = line[ub] && trusted[ub] && std::abs(dir[ub].dot(s)) >= cos_a * D ? dir[ub] : s / D;
       if (ta.dot(s) < 0) ta = -ta;
       if (tb.dot(s) < 0) tb = -tb;
       // (1e-9: a gap of exactly c spacings gets c - 1 points despite round-off)
-      const int count = static_cast<int>(std::ceil(D / (params.fill_spacing * delta) - 1e-9)) - 1;
+      const int count = static_cast<int>(std::ceil(D / (kFillSpacing * delta) - 1e-9)) - 1;
       std::vector<Eigen::Vector3d> pts;
       bool ok = true;
       for (int c = 1; c <= count && ok; ++c) {

@@ -20,30 +20,27 @@
 
 namespace rfeps::pipeline {
 
-/// How the 3x3 system of equa:6 is solved.
-enum class EdgePointSolve {
-  /// (sum_j n_j n_j^T + mu I)(z - p_i) = sum_j n_j n_j^T (p_j - p_i), as written (paper).
-  Exact,
-  /// Same, but the offset z - p_i is restricted to the eigenvectors of sum_j n_j n_j^T whose
-  /// eigenvalue is at least `truncation` times the largest (our deviation, the truncated
-  /// least-squares solve of dual contouring's quadric error functions). Along a feature line the
-  /// smallest eigenvalue is ~k sin^2(normal tilt), comparable to mu = 0.01 for tilts of ~1-2
-  /// degrees, so the exact solve lets z slide along the line (measured on the clean 50K cube:
-  /// median 0.1 delta, 95th percentile 2.1 delta, max 25 delta), leaving coverage gaps; the
-  /// truncated solve keeps p_i's position along the line (median 0.004 delta, 95th percentile
-  /// 0.05 delta) and the number of gaps > 3 delta along the cube's edges drops from 39 to 24 (block
-  /// 73 to 52), but the largest gap stays (6.0 vs 6.1 delta: those are where step 2 found no edge
-  /// zone) and slightly fewer points lie within 0.1 delta of the line (cube 0.614 vs 0.628, block
-  /// 0.674 vs 0.702), so Exact stays the default. Near a corner the third eigenvalue is large and
-  /// the point is still pulled to the corner, as the paper notes.
-  Truncated,
-};
+/// A neighbour is on "another face" (EdgePointsParams::min_other_side) when its normal is more than
+/// this many degrees from the source's: the paper's pi/6.
+inline constexpr double kOtherSideAngleDeg = 30.0;
+/// Gap filling (EdgePointsParams::fill_gap_length): the spacing of the inserted points (units of
+/// delta; gaps over twice it are filled), the tolerance of its line-direction tests (degrees) and
+/// the trust test of the points that start a fill: an RMS distance from the planes (p_j, n_j) of the
+/// source's neighbourhood of at most kFillResidualFactor x the median of that residual over the
+/// edge points with a line direction, or kFillResidualFloor x delta, whichever is larger. Measured
+/// (consolidation_figures, clean 50K, seed 7), within 0.1 delta, untested -> trust test: wedge120
+/// 0.739 -> 0.845 (no filling 0.873), wedge60 0.924 -> 0.934 (0.950), block 0.991 -> 0.992, cube
+/// 0.997 -> 0.997; the cube's and block's largest gaps stay 2.72 and 2.80 delta (with a floor of
+/// 0.02 delta they are 4.37 and 3.68). Spacing 1 instead of 1.4 gave the same end-to-end means
+/// (defaults8_study). A Truncated solve of equa:6 and junction ends for the filling, both measured
+/// worse and off, were removed in rfeps-consolidation-11 with their settings.
+inline constexpr double kFillSpacing = 1.4;
+inline constexpr double kFillAngleDeg = 10.0;
+inline constexpr double kFillResidualFactor = 3.0;
+inline constexpr double kFillResidualFloor = 0.05;
 
 struct EdgePointsParams {
   double mu = 0.01;  ///< mu of equa:6 (paper 0.01; ablation 1, 0.01, 0.001)
-  EdgePointSolve solve = EdgePointSolve::Exact;  ///< see EdgePointSolve (paper: Exact)
-  /// Relative eigenvalue threshold of EdgePointSolve::Truncated, in (0,1).
-  double truncation = 0.05;
   /// Generated points farther than this from their source p_i (units of the ball radius r) are
   /// dropped (our deviation; 0 = the paper, which has no such test). The planes of equa:6 are
   /// those of Neigh(p_i), an r-ball: a solution outside it extrapolates them, and where they are
@@ -54,18 +51,17 @@ struct EdgePointsParams {
   /// abc9 CD 0.34 -> 0.13, genus 11 -> 0 (GT 0); clean abc8 CD 0.50 -> 0.14.
   double max_shift = 1.0;
   /// A point generates an edge point only when at least this many of its neighbours have normals
-  /// more than `other_side_angle_deg` away from its own (our deviation; 0 = the paper): with no
+  /// more than kOtherSideAngleDeg away from its own (our deviation; 0 = the paper): with no
   /// neighbour on another face the planes of equa:6 coincide and z_i stays where p_i is, which
   /// need not be near an edge (step 2 also admits points up to ~r from an edge).
   int min_other_side = 1;
-  double other_side_angle_deg = 30.0;  ///< angle defining "another face" for min_other_side
   /// Gap filling (our deviation; 0 = off, the paper): where two generated edge points lie on one
-  /// feature line (see fill_edge_gaps) farther apart than 2 fill_spacing but at most this far
+  /// feature line (see fill_edge_gaps) farther apart than 2 kFillSpacing but at most this far
   /// (units of delta), points are inserted between them along the cubic Hermite curve of the two
-  /// line directions, fill_spacing apart. Step 2 finds no edge zone where the random sampling
+  /// line directions, kFillSpacing apart. Step 2 finds no edge zone where the random sampling
   /// leaves a stretch of an edge with only a few points, all of which carry one face's normal.
   /// Default 10 with fill_spacing 1.4 since rfeps-consolidation-8 (so only gaps over 2.8 delta
-  /// are filled). Measured (consolidation_figures, clean 50K, seed 7, with fill_residual_factor),
+  /// are filled). Measured (consolidation_figures, clean 50K, seed 7, with the trust test),
   /// off -> 10 / 1.4: largest gap along the GT edges cube 6.55 -> 2.72 delta, block 5.14 -> 2.80,
   /// L-bracket 4.41 -> 4.04; generated points within 0.1 delta of the GT curves cube 0.997 ->
   /// 0.997, block 0.993 -> 0.992, L-bracket 0.998 -> 0.997. Seeds 1, 2, 3: cube gaps 2.79 / 2.77 /
@@ -76,40 +72,8 @@ struct EdgePointsParams {
   /// (Under rfeps-consolidation-4, with less accurate edge points, it raised the clean CD from
   /// 0.210 to 0.365 and stayed off.)
   double fill_gap_length = 10.0;
-  double fill_spacing = 1.4;     ///< spacing of the inserted points, units of delta
-  double fill_angle_deg = 10.0;  ///< tolerance of the line-direction tests of fill_edge_gaps
-  /// Only trusted edge points start a filled gap (an untrusted one may end one, taking the chord's
-  /// direction there, as a corner point does): those whose RMS distance from the planes
-  /// (p_j, n_j) of their source's neighbourhood is at most fill_residual_factor x the median of
-  /// that residual over the edge points with a line direction, or fill_residual_floor x delta,
-  /// whichever is larger (fill_residual_factor 0: all are trusted). Where step 5's points are off
-  /// the edge (the 30-degree edges of the 120-degree wedge, whose normals step 1 gets wrong), the
-  /// filling copied their offset along the line. Measured (consolidation_figures, clean 50K, seed
-  /// 7), within 0.1 delta, untested -> 3 / 0.05: wedge120 0.739 -> 0.845 (no filling 0.873),
-  /// wedge60 0.924 -> 0.934 (0.950), block 0.991 -> 0.992, cube 0.997 -> 0.997; the cube's and
-  /// block's largest gaps stay 2.72 and 2.80 delta (with a floor of 0.02 delta they are 4.37 and
-  /// 3.68). At 0.25-1% noise the medians fall by up to 0.03 delta.
-  double fill_residual_factor = 3.0;
-  double fill_residual_floor = 0.05;  ///< units of delta
-  /// Junction ends (opt-in; 0 = off, the default): where two feature lines meet at a corner, the
-  /// last edge points of one line and the corner's bracket the stretch up to the corner, but the
-  /// corner's points either belong to another line (their direction disagrees) or have none, and
-  /// the line's last points are often untrusted (their balls see the corner's blended normals).
-  /// With fill_junction_lateral > 0 (units of delta) a trusted point of another line lying within
-  /// that distance of this line may end a fill, and an untrusted line point may start one towards
-  /// a point without a line direction within that distance of its line; such an end takes the
-  /// chord's direction. Measured (consolidation_figures, clean 50K), largest gap along the GT
-  /// curves, 0 -> 0.5: L-bracket seed 7 4.04 -> 2.79 delta, seed 3 3.59 -> 2.80; block seed 1
-  /// 4.73 -> 2.74; block seeds 2 and 3 stay 4.85 and 4.58 (an edge's end whose corner has no edge
-  /// point within 0.5 delta of the edge, none to bracket with); seed 7 cube, block and cylinder
-  /// unchanged. The cost, within 0.1 delta: block seed 1 0.990 -> 0.986, wedge150 seed 7 0.734 ->
-  /// 0.682, wedge30 0.864 -> 0.858 (fills towards the acute corners' less accurate points); at 0.5%
-  /// the medians move by under 0.03 delta. Test: EdgePoints.JunctionEndsFillTheStretchUpToACorner.
-  double fill_junction_lateral = 0.0;
-  /// Throws InvalidInputError on mu <= 0, max_shift < 0, min_other_side < 0, an angle outside (0,180),
-  /// a truncation outside (0,1), a negative or non-finite fill_gap_length,
-  /// fill_spacing <= 0, fill_angle_deg outside (0,90), or a negative or non-finite
-  /// fill_residual_factor, fill_residual_floor or fill_junction_lateral.
+  /// Throws InvalidInputError on mu <= 0, a negative max_shift, min_other_side or fill_gap_length,
+  /// or a non-finite value.
   void validate() const;
 };
 
@@ -128,10 +92,6 @@ struct EdgePointsResult {
 /// unit normals (k each). Exposed for tests.
 Eigen::Vector3d solve_edge_point(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& Pj,
                                  const std::vector<Eigen::Vector3d>& Nj, double mu);
-/// The same with EdgePointSolve::Truncated at relative threshold `truncation`.
-Eigen::Vector3d solve_edge_point_truncated(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& Pj,
-                                           const std::vector<Eigen::Vector3d>& Nj, double mu, double truncation);
-
 /// Step 5 on every point with in_zone[i] != 0. `P`, `N`: #P by 3; `nb`: neighbourhoods;
 /// `r` (the ball radius) only for max_shift. Output in increasing source index (independent of threads).
 /// Throws InvalidInputError on invalid parameters or mismatched sizes.
@@ -145,8 +105,9 @@ EdgePointsResult generate_edge_points(const Points& P, const Points& N, const Ne
 /// l0 <= 0.1 l1 (two distinct normal groups, not a corner or a plane). Each such point links to
 /// its nearest edge point ahead and behind along that direction among those within
 /// fill_gap_length x delta whose direction agrees with its own and with the segment joining them
-/// within fill_angle_deg and that lie within delta of its line. Linked pairs farther apart than 2
-/// fill_spacing x delta are filled, fill_spacing x delta apart, along the Hermite curve (straight
+/// within kFillAngleDeg and that lie within delta of its line; only trusted points (kFillResidualFactor)
+/// start a link. Linked pairs farther apart than 2 kFillSpacing x delta are filled, kFillSpacing x
+/// delta apart, along the Hermite curve (straight
 /// lines stay straight), unless an inserted point would lie farther than r (the ball radius,
 /// `r`) from every point of `P`: a gap across a groove or a hole is not an edge. Inserted points
 /// take the normal and source of the nearer end. Output order independent of the threads.

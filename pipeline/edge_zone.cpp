@@ -30,9 +30,8 @@ void EdgeZoneParams::validate() const {
   if (!(angle_deg > 0 && angle_deg < 180)) throw InvalidInputError("edge_zone.angle_deg must be in (0,180)");
   if (!(cost_threshold >= 0) || !std::isfinite(cost_threshold))
     throw InvalidInputError("edge_zone.cost_threshold must be finite and >= 0");
-  if (!(corner_max_angle_deg > angle_deg && corner_max_angle_deg <= 180))
-    throw InvalidInputError("edge_zone.corner_max_angle_deg must be in (angle_deg, 180]");
-  if (max_iterations < 1) throw InvalidInputError("edge_zone.max_iterations must be >= 1");
+  if (!(angle_deg < kCornerMaxAngleDeg))
+    throw InvalidInputError("edge_zone.angle_deg must be below the corners' largest angle, 150");
 }
 
 double two_target_objective(const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& weights,
@@ -121,11 +120,11 @@ namespace {
 // the two-target one) and are pairwise between angle_deg and corner_max_angle_deg apart.
 bool corner_fit(const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& weights,
                 const EdgeZoneParams& params, ThreeMeans& tm) {
-  if (!spherical_three_means(normals, weights, params.max_iterations, tm)) return false;
+  if (!spherical_three_means(normals, weights, kTargetIterations, tm)) return false;
   for (std::size_t a = 0; a < 3; ++a)
     for (std::size_t b = a + 1; b < 3; ++b) {
       const double ang = angle_between_deg(tm.target[a], tm.target[b]);
-      if (!(ang > params.angle_deg && ang <= params.corner_max_angle_deg)) return false;
+      if (!(ang > params.angle_deg && ang <= kCornerMaxAngleDeg)) return false;
     }
   double f = 0, w = 0;
   for (std::size_t j = 0; j < normals.size(); ++j) {
@@ -190,19 +189,19 @@ EdgeZoneResult edge_zone(const Points& P, const Points& N, const Neighbourhoods&
         pos.push_back((P.row(j) - P.row(i)).transpose());
         ball = std::max(ball, pos.back().norm());
         const double d2 = (P.row(i) - P.row(j)).squaredNorm();
-        weights.push_back(params.distance_weights ? 1.0 / (d2 + params.epsilon) : 1.0);
+        weights.push_back(1.0 / (d2 + params.epsilon));
       }
       double angle = 0, cost = 0;
       bool apart = false;  // faces_meet: the two targets' planes do not meet within the ball
       if (params.method == EdgeZoneMethod::Transport) {
-        const TwoTargetFit fit = fit_two_targets(normals, weights, params.max_iterations);
+        const TwoTargetFit fit = fit_two_targets(normals, weights, kTargetIterations);
         angle = fit.angle_deg;
         cost = params.cost == EdgeZoneCost::WeightedMean ? fit.objective / fit.weight_sum : fit.objective;
         apart = params.faces_meet && angle > params.angle_deg &&
                 distance_to_crease(Eigen::Vector3d::Zero(), pos, weights, fit) > ball;
       } else {
         Eigen::Vector3d c1, c2;
-        two_means(normals, params.max_iterations, c1, c2, assign);
+        two_means(normals, kTargetIterations, c1, c2, assign);
         angle = angle_between_deg(c1, c2);
         double f = 0;
         for (std::size_t j = 0; j < normals.size(); ++j) f += (normals[j] - (assign[j] > 0 ? c1 : c2)).squaredNorm();

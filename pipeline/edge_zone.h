@@ -42,16 +42,22 @@ enum class EdgeZoneCost {
   Sum,
 };
 
+/// Cap on the alternations of the exact solver and on the 2- and 3-means iterations (steps 2 and
+/// 3; each half-step is a global minimization of its block, and the alternation stops as soon as
+/// the objective stops decreasing, within 3-10 alternations on the measured shapes).
+inline constexpr int kTargetIterations = 50;
+/// The largest angle between two of the three targets of a corner (EdgeZoneParams::corner_targets):
+/// 5 pi / 6, the paper's largest dihedral angle.
+inline constexpr double kCornerMaxAngleDeg = 150.0;
+
 struct EdgeZoneParams {
   EdgeZoneMethod method = EdgeZoneMethod::Transport;  ///< formulation (paper: Transport)
   /// epsilon of eq:edge_zone, in squared length units of the paper's [-0.5,0.5]^3 frame
   /// (paper: 1e-4; with r = 2 delta ~ 0.01 at 50K points the weights vary by about 2x).
   double epsilon = 1e-4;
-  bool distance_weights = true;  ///< use the weights of eq:edge_zone (false: all w_j = 1)
   double angle_deg = 30.0;       ///< Angle(n1,n2) threshold of the three situations (pi/6)
   double cost_threshold = 0.25;  ///< Cost(p_i) threshold of situations 2 and 3
   EdgeZoneCost cost = EdgeZoneCost::WeightedMean;  ///< normalization of Cost (see EdgeZoneCost)
-  int max_iterations = 50;       ///< cap on alternations (and on 2-means iterations)
   /// Corners (our deviation; false = the paper's three situations). Where three faces meet, two
   /// targets leave the third face's normals unexplained, so Cost exceeds 0.25 and the paper's
   /// situation 3 (thin tubes) labels the point off-edge: its blended step-1 normal then enters
@@ -61,11 +67,10 @@ struct EdgeZoneParams {
   /// corner). With corner_targets, a point of situation 3 is in the edge zone when the weighted
   /// spherical 3-means of the same normals and weights (spherical_three_means) has a Cost of at
   /// most cost_threshold and its three targets are pairwise between angle_deg and
-  /// corner_max_angle_deg apart: a thin tube's normals go round the axis and leave a 3-target
+  /// 150 degrees apart (5 pi / 6, the paper's largest dihedral angle): a thin tube's normals go round the axis and leave a 3-target
   /// Cost near 0.35, a thin sheet's two sides are nearly opposite. See the measurements at
   /// NormalRegularizationParams::curvature_f.
   bool corner_targets = true;
-  double corner_max_angle_deg = 150.0;  ///< largest angle between two of the three corner targets
   /// The two faces meet within the ball (our deviation, rfeps-consolidation-11; false = the paper's
   /// situations). An edge is where two faces meet; the two targets of equa:FeatureZone also
   /// explain a ball that holds the two sheets of a wall or a slot thinner than the ball, whose
@@ -78,7 +83,7 @@ struct EdgeZoneParams {
   /// any dihedral angle the planes meet at the edge, within r of the points of its zone.
   bool faces_meet = true;
   /// Throws InvalidInputError on epsilon <= 0, an angle outside (0,180), cost_threshold < 0,
-  /// max_iterations < 1 or corner_max_angle_deg outside (angle_deg, 180].
+  /// or angle_deg at or above kCornerMaxAngleDeg.
   void validate() const;
 };
 

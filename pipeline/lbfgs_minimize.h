@@ -21,12 +21,19 @@ struct LbfgsOutcome {
   double objective_final = 0;  ///< unscaled objective at the returned x
 };
 
+/// L-BFGS memory (correction pairs) and the stopping rule of steps 1 and 4: the objective decreased
+/// by less than this fraction over 3 iterations (the earlier parameters denoise.memory /
+/// relative_tolerance and refine_points.memory / relative_tolerance; no setting was measured to
+/// change a result: the iteration caps end the solves first on noisy input, and on clean input
+/// the objective is near zero from the start).
+constexpr int kLbfgsMemory = 6;
+constexpr double kLbfgsRelativeTolerance = 1e-5;
+
 /// Minimizes `obj(x, &g)` (value and gradient) from `x`, whose objective is `f0`; on return x is
 /// the best finite iterate. Does nothing when max_iterations is 0 or f0 is not positive/finite.
 /// `who` names the stage in the debug log when L-BFGS stops early.
 template <class Objective>
-LbfgsOutcome lbfgs_minimize(Objective& obj, Eigen::VectorXd& x, double f0, int memory, double relative_tolerance,
-                            int max_iterations, const char* who) {
+LbfgsOutcome lbfgs_minimize(Objective& obj, Eigen::VectorXd& x, double f0, int max_iterations, const char* who) {
   LbfgsOutcome out;
   out.objective_final = f0;
   if (max_iterations <= 0 || !(f0 > 0) || !std::isfinite(f0)) return out;
@@ -46,11 +53,11 @@ LbfgsOutcome lbfgs_minimize(Objective& obj, Eigen::VectorXd& x, double f0, int m
     }
   };
   LBFGSpp::LBFGSParam<double> lp;
-  lp.m = memory;
+  lp.m = kLbfgsMemory;
   lp.epsilon = 1e-10;
   lp.epsilon_rel = 0;
   lp.past = 3;
-  lp.delta = relative_tolerance;
+  lp.delta = kLbfgsRelativeTolerance;
   lp.max_iterations = max_iterations;
   lp.max_linesearch = 30;
   LBFGSpp::LBFGSSolver<double> solver(lp);

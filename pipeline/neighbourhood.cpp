@@ -15,7 +15,6 @@ void NeighbourhoodParams::validate() const {
   if (!(radius > 0) || !std::isfinite(radius))
     throw InvalidInputError("neighbourhood.radius must be > 0 (units of delta), got " + std::to_string(radius));
   if (spacing_k < 1) throw InvalidInputError("neighbourhood.spacing_k must be >= 1");
-  if (min_points < 0) throw InvalidInputError("neighbourhood.min_points must be >= 0");
   if (!(noisy_radius >= 0) || !std::isfinite(noisy_radius))
     throw InvalidInputError("neighbourhood.noisy_radius must be >= 0 (units of delta; 0 = off), got " +
                             std::to_string(noisy_radius));
@@ -50,13 +49,13 @@ NeighbourhoodResult build_neighbourhoods(const Points& P, const NeighbourhoodPar
       res.nb = tree.radius_all(res.r, /*include_self=*/true);
     }
   }
-  if (params.min_points <= 0) return res;
+  const std::size_t min_points = kMinBallPoints;
 
   const std::size_t n = res.nb.size();
   std::vector<char> sparse(n, 0);
   std::size_t count = 0;
   for (std::size_t i = 0; i < n; ++i)
-    if (res.nb.count(i) < static_cast<std::size_t>(params.min_points)) {
+    if (res.nb.count(i) < min_points) {
       sparse[i] = 1;
       ++count;
     }
@@ -72,7 +71,7 @@ NeighbourhoodResult build_neighbourhoods(const Points& P, const NeighbourhoodPar
   std::vector<std::vector<double>> knn_d2(n);
   for (std::size_t i = 0; i < n; ++i) {
     if (!sparse[i]) continue;
-    tree.knn(P.row(static_cast<Eigen::Index>(i)).transpose(), params.min_points, idx, d2);
+    tree.knn(P.row(static_cast<Eigen::Index>(i)).transpose(), static_cast<int>(min_points), idx, d2);
     // Self first (duplicates may tie at distance 0).
     for (std::size_t k = 1; k < idx.size(); ++k)
       if (idx[k] == static_cast<int>(i)) {

@@ -11,15 +11,17 @@
 
 namespace rfeps::pipeline {
 
+/// A point whose r-ball holds fewer than this many points (itself included) gets its this-many
+/// nearest points instead (a kNN fallback for sparse spots; not in the paper, which is silent about
+/// nearly empty balls): six, the points of footnote 1's spacing. (The earlier parameter
+/// neighbourhood.min_points; it changed no measured result, isolated points being rare.)
+inline constexpr int kMinBallPoints = 6;
+
 struct NeighbourhoodParams {
   /// Ball radius r in units of delta (paper Sec. 3.1: r = 2 delta; ablation 1.5, 2, 3).
   double radius = 2.0;
   /// Number of nearest neighbours averaged for delta (paper footnote 1: six).
   int spacing_k = 6;
-  /// A point whose r-ball holds fewer than this many points (itself included) gets its
-  /// `min_points` nearest points instead (kNN fallback for sparse spots; not in the paper,
-  /// which is silent about nearly empty balls). 0 disables the fallback.
-  int min_points = 6;
   /// Noise-adaptive radius (our deviation; 0 = off, the paper's fixed r, configs/fixed_radius.json):
   /// when > 0, the noise is estimated first on the r-balls of `radius` (estimate_noise_sigma) and,
   /// when it exceeds noise_threshold x delta, every neighbourhood uses this radius (units of
@@ -39,7 +41,7 @@ struct NeighbourhoodParams {
   /// 0.42 lies between the 0.25% and 0.5% groups, the levels where r = 3 delta starts to win (see
   /// noisy_radius); there the adaptive cases gave the metrics of the fixed-radius cases.
   double noise_threshold = 0.42;
-  /// Throws InvalidInputError on a non-positive radius, spacing_k < 1, min_points < 0, a
+  /// Throws InvalidInputError on a non-positive radius, spacing_k < 1, a
   /// negative or non-finite noisy_radius or noise_threshold.
   void validate() const;
 };

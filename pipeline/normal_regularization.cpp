@@ -1,5 +1,7 @@
 #include "pipeline/normal_regularization.h"
 
+#include "pipeline/edge_zone.h"
+
 #include "core/errors.h"
 #include "core/knn.h"
 #include "pipeline/pca_normals.h"
@@ -17,20 +19,10 @@ namespace rfeps::pipeline {
 void NormalRegularizationParams::validate() const {
   if (!(epsilon > 0) || !std::isfinite(epsilon))
     throw InvalidInputError("normal_regularization.epsilon must be > 0");
-  if (max_iterations < 1) throw InvalidInputError("normal_regularization.max_iterations must be >= 1");
-  if (refit_iterations < 0) throw InvalidInputError("normal_regularization.refit_iterations must be >= 0");
-  if (!(refit_angle_deg > 0 && refit_angle_deg <= 180))
-    throw InvalidInputError("normal_regularization.refit_angle_deg must be in (0,180]");
   if (!(support_radius >= 1) || !std::isfinite(support_radius))
     throw InvalidInputError("normal_regularization.support_radius must be finite and >= 1");
-  if (!(plane_min_fraction >= 0 && plane_min_fraction < 1))
-    throw InvalidInputError("normal_regularization.plane_min_fraction must be in [0,1)");
   if (!(curvature_f >= 0) || !std::isfinite(curvature_f))
     throw InvalidInputError("normal_regularization.curvature_f must be finite and >= 0");
-  if (!(curvature_radius > 0) || !std::isfinite(curvature_radius))
-    throw InvalidInputError("normal_regularization.curvature_radius must be finite and > 0");
-  if (!(curvature_angle_deg > 0 && curvature_angle_deg < 90))
-    throw InvalidInputError("normal_regularization.curvature_angle_deg must be in (0,90)");
 }
 
 bool spherical_three_means(const std::vector<Eigen::Vector3d>& normals, const std::vector<double>& weights,
@@ -107,62 +99,6 @@ bool most_significant_of_three(const std::vector<Eigen::Vector3d>& normals, cons
   return true;
 }
 
-namespace {
-
-// The re-fit sweeps of NormalRegularizationParams::refit_near_zone; returns the count re-fitted.
-std::size_t refit_near_zone(const Points& P, const Neighbourhoods& nb, const std::vector<std::uint8_t>& in_zone,
-                            const NormalRegularizationParams& params, Points& N) {
-  const Eigen::Index n = P.rows();
-  std::vector<int> targets;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const auto s = static_cast<std::size_t>(i);
-    if (in_zone[s]) continue;
-    for (const int* j = nb.begin(s); j != nb.end(s); ++j)
-      if (in_zone[static_cast<std::size_t>(*j)]) {
-        targets.push_back(static_cast<int>(i));
-        break;
-      }
-  }
-  const double cos_max = std::cos(params.refit_angle_deg * 3.14159265358979323846 / 180.0);
-  const auto m = static_cast<std::ptrdiff_t>(targets.size());
-  Points next = N;
-  for (int sweep = 0; sweep < params.refit_iterations; ++sweep) {
-#pragma omp parallel for schedule(dynamic, 64)
-    for (std::ptrdiff_t t = 0; t < m; ++t) {
-      const Eigen::Index i = targets[static_cast<std::size_t>(t)];
-      const auto s = static_cast<std::size_t>(i);
-      const Eigen::Vector3d ni = N.row(i).transpose();
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      int k = 0;
-      for (const int* j = nb.begin(s); j != nb.end(s); ++j)
-        if (!in_zone[static_cast<std::size_t>(*j)] && N.row(*j).dot(ni.transpose()) >= cos_max) {
-          c += P.row(*j).transpose();
-          ++k;
-        }
-      if (k < 3) continue;
-      c /= k;
-      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-      for (const int* j = nb.begin(s); j != nb.end(s); ++j)
-        if (!in_zone[static_cast<std::size_t>(*j)] && N.row(*j).dot(ni.transpose()) >= cos_max) {
-          const Eigen::Vector3d d = P.row(*j).transpose() - c;
-          C.noalias() += d * d.transpose();
-        }
-      const double tr = C.trace();
-      if (!(tr > 0)) continue;
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C / tr);
-      Eigen::Vector3d v = es.eigenvectors().col(0).normalized();
-      // A support that is itself nearly collinear gives no reliable normal.
-      if (es.eigenvalues()(1) < 1e-3) continue;
-      if (v.dot(ni) < 0) v = -v;
-      next.row(i) = v.transpose();
-    }
-    N = next;
-  }
-  return targets.size();
-}
-
-}  // namespace
-
 NormalRegularizationResult regularize_normals(const Points& P, const Points& N, const Neighbourhoods& nb,
                                               const std::vector<std::uint8_t>& in_zone,
                                               const NormalRegularizationParams& params, double r) {
@@ -171,17 +107,14 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
   if (N.rows() != n || nb.size() != static_cast<std::size_t>(n) || in_zone.size() != static_cast<std::size_t>(n))
     throw InvalidInputError("regularize_normals: positions, normals, labels and neighbourhoods differ in size");
   NormalRegularizationResult res;
-  Points Nin = N;
-  if (params.refit_near_zone && params.refit_iterations > 0)
-    res.refit = refit_near_zone(P, nb, in_zone, params, Nin);
-  res.N = Nin;
+  res.N = N;
   std::vector<char> changed(static_cast<std::size_t>(n), 0), unsupported(static_cast<std::size_t>(n), 0);
   const bool transport = params.method == RegularizationMethod::Transport;
   // support_radius (our deviation): the candidates of eq:three from a ball of support_radius x r.
   const double support = r > 0 && params.support_radius != 1.0 ? params.support_radius * r : 0.0;
   // curvature_f (our deviation): the quadric of the chosen target's off-edge points near p_i.
   const bool curved_targets = params.curvature_f > 0 && transport && r > 0;
-  const double cos_member = std::cos(params.curvature_angle_deg * 3.14159265358979323846 / 180.0);
+  const double cos_member = std::cos(kCurvatureAngleDeg * 3.14159265358979323846 / 180.0);
   std::unique_ptr<KdTree> tree;
   if (support > 0 || curved_targets) tree = std::make_unique<KdTree>(P);
 #pragma omp parallel
@@ -199,7 +132,7 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
       weights.clear();
       // One query serves both balls (nearest first): the candidates are its points within
       // `support`, the curved-target fit takes its off-edge points within `reach`.
-      const double reach = curved_targets ? std::max(support, params.curvature_radius * r) : support;
+      const double reach = curved_targets ? std::max(support, kCurvatureRadius * r) : support;
       if (reach > 0) tree->radius(P.row(i).transpose(), reach, all_ids, all_d2);
       if (support > 0) {
         const auto within = static_cast<std::ptrdiff_t>(KdTree::count_within(all_d2, support));
@@ -208,7 +141,7 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
         ids.assign(nb.begin(s), nb.end(s));
       }
       for (const int j : ids) {
-        normals.push_back(Nin.row(j).transpose());
+        normals.push_back(N.row(j).transpose());
         if (!transport) {
           weights.push_back(1.0);
         } else if (in_zone[static_cast<std::size_t>(j)]) {
@@ -217,7 +150,7 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
           weights.push_back(1.0 / ((P.row(i) - P.row(j)).squaredNorm() + params.epsilon));
         }
       }
-      if (!spherical_three_means(normals, weights, params.max_iterations, tm)) {
+      if (!spherical_three_means(normals, weights, kTargetIterations, tm)) {
         unsupported[s] = 1;
         continue;
       }
@@ -239,7 +172,7 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
         const Eigen::Vector3d pi = P.row(i).transpose();
         double best = std::numeric_limits<double>::infinity();
         for (std::size_t d = 0; d < 3; ++d) {
-          if (!(w[d] > 0) || tm.count[d] < params.plane_min_fraction * total) continue;
+          if (!(w[d] > 0) || tm.count[d] < kPlaneMinFraction * total) continue;
           const double dist = std::abs((pi - c[d] / w[d]).dot(tm.target[d]));
           if (dist < best || (dist == best && tm.count[d] > tm.count[top])) {
             best = dist;
@@ -252,9 +185,9 @@ NormalRegularizationResult regularize_normals(const Points& P, const Points& N, 
         // curvature_f (our deviation): the chosen target's off-edge points fitted by a quadric
         // height field over the target's frame, its normal at p_i where it is significantly curved.
         members.clear();
-        const std::size_t within = KdTree::count_within(all_d2, params.curvature_radius * r);
+        const std::size_t within = KdTree::count_within(all_d2, kCurvatureRadius * r);
         for (std::size_t e = 0; e < within; ++e)
-          if (const int j = all_ids[e]; !in_zone[static_cast<std::size_t>(j)] && Nin.row(j).dot(target.transpose()) > cos_member)
+          if (const int j = all_ids[e]; !in_zone[static_cast<std::size_t>(j)] && N.row(j).dot(target.transpose()) > cos_member)
             members.push_back(j);
         const HeightQuadric q =
             fit_height_quadric(P, members.data(), members.data() + members.size(), target, params.curvature_f);

@@ -41,11 +41,21 @@ enum class RegularizationMethod {
   KMeans,     ///< plain 3-means of all neighbour normals
 };
 
+/// TargetPick::Plane: targets holding fewer than this fraction of the eligible neighbours are not
+/// candidates (a target of a few stray normals; 0.15 kept every face of the block's and the
+/// L-bracket's edges and corners as a candidate).
+inline constexpr double kPlaneMinFraction = 0.15;
+/// NormalRegularizationParams::curvature_f: the support of the curved-target fit (units of r) and
+/// how close to the target its members' normals lie (radius 2 gave block 0.982 within 0.1 delta, 3
+/// gave 0.984, 2.5 0.985; the angle of step 1's filter).
+inline constexpr double kCurvatureRadius = 2.5;
+inline constexpr double kCurvatureAngleDeg = 30.0;
+
 struct NormalRegularizationParams {
   RegularizationMethod method = RegularizationMethod::Transport;  ///< formulation (paper: Transport)
-  /// epsilon of eq:three (same as eq:edge_zone; squared length in the [-0.5,0.5]^3 frame).
+  /// epsilon of eq:three, the same as eq:edge_zone's (consolidate() sets it from
+  /// EdgeZoneParams::epsilon; squared length in the [-0.5,0.5]^3 frame). Not a separate setting.
   double epsilon = 1e-4;
-  int max_iterations = 50;  ///< cap on alternations
   /// Which target replaces n_i (see TargetPick; paper: Count). Plane, measured on the clean 50K
   /// built-in shapes (consolidation_figures, seed 7), generated edge points within 0.1 delta of
   /// the GT curves, Count -> Plane: block 0.901 -> 0.912, L-bracket 0.919 -> 0.933, cube 0.976 ->
@@ -65,16 +75,13 @@ struct NormalRegularizationParams {
   /// distance cube 0.0028 -> 0.0019 delta, block 0.0051 -> 0.0029. At 0.5% noise (r = 3 delta)
   /// the figures move within their seed-to-seed spread.
   double support_radius = 1.5;
-  /// TargetPick::Plane: targets holding fewer than this fraction of the eligible neighbours
-  /// (count) are not candidates.
-  double plane_min_fraction = 0.15;
   /// Curved targets (our deviation; 0 = off, the paper's target normal). A target is the mean of
   /// its neighbours' normals, i.e. the surface normal near their centroid, which on a curved face
   /// is off by (distance of p_i from that centroid) / R: the edge-zone points on the walls of the
   /// clean 50K block's round hole, pocket and slot got targets off by a median of 2.9 and a 95th
   /// percentile of 11 degrees, and equa:6 on their rims put 0.855 of the points within 0.1 delta.
-  /// With curvature_f > 0, the off-edge points within curvature_radius x r of p_i whose normals
-  /// lie within curvature_angle_deg of the chosen target (at least 8; the 1.5 r candidates hold
+  /// With curvature_f > 0, the off-edge points within kCurvatureRadius x r of p_i whose normals
+  /// lie within kCurvatureAngleDeg of the chosen target (at least 8; the 1.5 r candidates hold
   /// fewer than 8 for a third of the block's zone points) are fitted by a quadric height field over
   /// the target's frame (fit_height_quadric), and where its F test passes at curvature_f, the
   /// quadric's normal at p_i replaces the target (unless it tilts over 45 degrees). Clean planes
@@ -86,19 +93,8 @@ struct NormalRegularizationParams {
   /// 0.979 / 0.985 / 0.987 at radius 2.5. At 0.25-1% noise the figures move within their
   /// seed-to-seed spread.
   double curvature_f = 100.0;
-  double curvature_radius = 2.5;     ///< support of the curved-target fit, units of r
-  double curvature_angle_deg = 30.0; ///< its members' normals lie this close to the target
-  /// Before eq:three, re-fit the normals of the off-edge points that have an edge-zone neighbour
-  /// (an experimental deviation, off by default: measured worse than the sharp normals of step 1 alone): their step-1 (PCA) normals are blended across the edge
-  /// because their r-ball straddles it, and step 5 intersects their tangent planes. The re-fit is
-  /// the PCA normal of the off-edge neighbours whose normals lie within `refit_angle_deg`,
-  /// repeated `refit_iterations` times (Jacobi sweeps, thread-count independent).
-  bool refit_near_zone = false;
-  int refit_iterations = 2;       ///< sweeps of the re-fit (>= 1 when refit_near_zone)
-  double refit_angle_deg = 30.0;  ///< support of the re-fit: neighbours with normals within this angle
-  /// Throws InvalidInputError on epsilon <= 0, max_iterations < 1, refit_iterations < 0, a
-  /// refit angle outside (0,180], plane_min_fraction outside [0,1), a negative curvature_f,
-  /// curvature_radius <= 0 or curvature_angle_deg outside (0,90).
+  /// Throws InvalidInputError on epsilon <= 0, a support_radius under 1 or a negative or
+  /// non-finite curvature_f.
   void validate() const;
 };
 
@@ -106,7 +102,6 @@ struct NormalRegularizationResult {
   Points N;                    ///< #P by 3 normals: regularized for edge-zone points, unchanged otherwise
   std::size_t changed = 0;     ///< edge-zone points whose normal was replaced
   std::size_t no_support = 0;  ///< edge-zone points with no eligible neighbour (normal kept)
-  std::size_t refit = 0;       ///< off-edge points whose normal was re-fitted
 };
 
 /// The clusters of the weighted spherical 3-means below.

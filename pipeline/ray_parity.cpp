@@ -14,6 +14,23 @@ namespace rfeps::pipeline {
 namespace {
 constexpr std::int64_t kMaxCells = std::int64_t(1) << 23;
 
+// Step 3b's constants (RayParityParams, PatchOrientationParams::parity), set in
+// rfeps-consolidation-9 on the 14 models of results/paper_defaults_builtin_cgal4 (figures in
+// orient_normals.h at step 3b of orient_normals_patches and in README history):
+// disc radius and the gap that joins hits into one crossing, in units of delta: a sheet is many
+// overlapping noisy discs (1 delta gave wedge150 at 0.5% 0.061 clear flips against 0.057 at 1.5).
+constexpr double kDiscRadius = 1.5;
+constexpr double kGap = 1.0;
+// Rays per patch (from points spread over its members), and the votes: a patch flips when this
+// share of its decided points, and at least this many, say inward; it joins two sheets when its
+// minority is at least this share; the check is skipped when fewer of all cast points decide (an
+// open surface, whose rays escape through its holes).
+constexpr int kRaysPerPatch = 64;
+constexpr double kMajority = 0.75;
+constexpr int kMinDecided = 8;
+constexpr double kMixedFraction = 0.2;
+constexpr double kMinDecidedFraction = 0.5;
+
 // Step 3c's constants (RayParityParams::thin_sheets).
 // The neighbours of the same sheet pair: normal lines within the angle of step 1's filter.
 constexpr double kThinLineAngleDeg = 30.0;
@@ -42,8 +59,8 @@ constexpr double kThinStepSeparation = 0.4;
 
 // Step 3c (RayParityParams::thin_sheets): two sheets where the offsets of step 1 are bimodal, and
 // whether the space beyond them is outside (a wall) or inside (a slot).
-void thin_sheet_signs(const DiscScene& scene, const Points& P, double delta, const RayParityParams& pp,
-                      const ThinSheetInput& thin, Points& S, ParityCheckResult& res) {
+void thin_sheet_signs(const DiscScene& scene, const Points& P, double delta, const ThinSheetInput& thin, Points& S,
+                      ParityCheckResult& res) {
   const Points& Q = thin.input;
   const auto n = static_cast<std::size_t>(P.rows());
   if (thin.signed_points) thin.signed_points->assign(n, 0);
@@ -143,7 +160,7 @@ void thin_sheet_signs(const DiscScene& scene, const Points& P, double delta, con
   // and -n. Beyond a wall there is air on both sides (even, even); beyond a slot, material on both
   // (odd, odd). A ray that crosses another band of two sheets pulled together (another point of
   // `two`) crosses the surface twice there (the cavity of a thin-walled cup, seen from inside).
-  const double gap = pp.gap * delta;
+  const double gap = kGap * delta;
   std::vector<int> kind(cand.size(), 0);  // +1 wall, -1 slot, 0 neither
   std::vector<char> seen(cand.size(), 0);  // the point's own rays decide: its sheets lie apart
 #pragma omp parallel for schedule(dynamic, 64)
@@ -344,23 +361,6 @@ int count_crossings(std::vector<double>& hits, double gap) {
   return count;
 }
 
-void RayParityParams::validate() const {
-  if (!(disc_radius > 0) || !std::isfinite(disc_radius) || !(gap > 0) || !std::isfinite(gap))
-    throw InvalidInputError("orientation parity: disc_radius and gap must be finite and > 0, got " +
-                            std::to_string(disc_radius) + " and " + std::to_string(gap));
-  if (rays_per_patch < 1 || min_decided < 1)
-    throw InvalidInputError("orientation parity: rays_per_patch and min_decided must be >= 1, got " +
-                            std::to_string(rays_per_patch) + " and " + std::to_string(min_decided));
-  if (!(majority > 0.5 && majority <= 1))
-    throw InvalidInputError("orientation parity: majority must be in (0.5, 1], got " + std::to_string(majority));
-  if (!(mixed_fraction > 0 && mixed_fraction <= 0.5))
-    throw InvalidInputError("orientation parity: mixed_fraction must be in (0, 0.5], got " +
-                            std::to_string(mixed_fraction));
-  if (!(min_decided_fraction >= 0 && min_decided_fraction <= 1))
-    throw InvalidInputError("orientation parity: min_decided_fraction must be in [0, 1], got " +
-                            std::to_string(min_decided_fraction));
-}
-
 int parity_vote(const DiscScene& scene, const Eigen::Vector3d& p, const Eigen::Vector3d& n, double gap) {
   const int plus = scene.crossings(p, n, gap) & 1, minus = scene.crossings(p, -n, gap) & 1;
   if (plus == 0 && minus == 1) return 1;
@@ -378,7 +378,7 @@ ParityCheckResult check_patch_signs(const Points& P, double delta, const std::ve
   for (std::size_t i = 0; i < patch.size(); ++i) members[static_cast<std::size_t>(patch[i])].push_back(static_cast<int>(i));
   std::vector<int> sample;
   std::vector<int> sample_patch;
-  const auto k_max = static_cast<std::size_t>(pp.rays_per_patch);
+  const auto k_max = static_cast<std::size_t>(kRaysPerPatch);
   for (std::size_t k = 0; k < np; ++k) {
     const std::size_t m = members[k].size(), take = std::min(m, k_max);
     for (std::size_t t = 0; t < take; ++t) {
@@ -386,8 +386,8 @@ ParityCheckResult check_patch_signs(const Points& P, double delta, const std::ve
       sample_patch.push_back(static_cast<int>(k));
     }
   }
-  const DiscScene scene(P, S, pp.disc_radius * delta);
-  const double gap = pp.gap * delta;
+  const DiscScene scene(P, S, kDiscRadius * delta);
+  const double gap = kGap * delta;
   std::vector<int> vote(sample.size(), 0);
 #pragma omp parallel for schedule(dynamic, 64)
   for (std::size_t t = 0; t < sample.size(); ++t) {
@@ -403,10 +403,10 @@ ParityCheckResult check_patch_signs(const Points& P, double delta, const std::ve
     inward[static_cast<std::size_t>(sample_patch[t])] += vote[t] < 0;
   }
   res.decided_fraction = sample.empty() ? 0.0 : static_cast<double>(total) / static_cast<double>(sample.size());
-  if (res.decided_fraction < pp.min_decided_fraction) {
+  if (res.decided_fraction < kMinDecidedFraction) {
     log_debug("orient_normals_patches: parity check skipped, ", res.decided_fraction,
               " of the rays decided (open surface, or thin walls that step 1 pulled together)");
-    if (thin && pp.thin_sheets) thin_sheet_signs(scene, P, delta, pp, *thin, S, res);
+    if (thin && pp.thin_sheets) thin_sheet_signs(scene, P, delta, *thin, S, res);
     return res;
   }
   // Patches whose decided points mostly say inward flip; where the minority is at least
@@ -415,14 +415,14 @@ ParityCheckResult check_patch_signs(const Points& P, double delta, const std::ve
   std::vector<char> flip(np, 0);
   std::vector<int> mixed_points;
   for (std::size_t k = 0; k < np; ++k) {
-    if (decided[k] < pp.min_decided) continue;
+    if (decided[k] < kMinDecided) continue;
     const int in = inward[k], out = decided[k] - inward[k];
-    if (static_cast<double>(in) >= pp.majority * decided[k]) {
+    if (static_cast<double>(in) >= kMajority * decided[k]) {
       flip[k] = 1;
       ++res.flipped_patches;
       res.flipped_points += static_cast<int>(members[k].size());
     }
-    if (static_cast<double>(std::min(in, out)) >= pp.mixed_fraction * decided[k]) {
+    if (static_cast<double>(std::min(in, out)) >= kMixedFraction * decided[k]) {
       ++res.mixed_patches;
       mixed_points.insert(mixed_points.end(), members[k].begin(), members[k].end());
     }
@@ -440,7 +440,7 @@ ParityCheckResult check_patch_signs(const Points& P, double delta, const std::ve
       S.row(static_cast<Eigen::Index>(mixed_points[t])) *= -1.0;
       ++res.flipped_points;
     }
-  if (thin && pp.thin_sheets) thin_sheet_signs(scene, P, delta, pp, *thin, S, res);
+  if (thin && pp.thin_sheets) thin_sheet_signs(scene, P, delta, *thin, S, res);
   return res;
 }
 

@@ -45,27 +45,14 @@ class DiscScene {
   std::vector<std::uint32_t> entry_;   // point indices
 };
 
-/// Parameters of the ray-parity check of orient_normals_patches (PatchOrientationParams::parity).
+/// Switches of the ray-parity check of orient_normals_patches (PatchOrientationParams::parity).
+/// Its discs (1.5 delta), gap (1 delta), rays per patch (64) and the vote thresholds (a patch
+/// flips when 3/4 of at least 8 decided points say inward; one whose minority is a fifth joins
+/// two sheets; the check is skipped when under half of the cast points decide) are constants of
+/// ray_parity.cpp, with the measurements behind them.
 struct RayParityParams {
   /// Run the check (our addition; false = the patch orientation as before rfeps-consolidation-9).
   bool enabled = true;
-  /// Disc radius, in units of the spacing delta (the median nearest-neighbour distance).
-  double disc_radius = 1.5;
-  /// Hits closer than this along a ray are one crossing, in units of delta.
-  double gap = 1.0;
-  /// Rays are cast (along +n and -n) from at most this many points of each patch, spread evenly
-  /// over its members.
-  int rays_per_patch = 64;
-  /// A patch is flipped when at least this fraction of its decided points say inward ...
-  double majority = 0.75;
-  /// ... and at least this many of its points were decided (+n even and -n odd, or the reverse).
-  int min_decided = 8;
-  /// A patch whose decided points split with at least this fraction on the minority side joins
-  /// two sheets: each of its points then takes the sign of its own rays where they decide.
-  double mixed_fraction = 0.2;
-  /// The check is skipped when fewer than this fraction of all cast points are decided (an open
-  /// surface: rays escape through its holes).
-  double min_decided_fraction = 0.5;
   /// Thin sheets (step 3c, our addition; false = rfeps-consolidation-9's orientation). Where a
   /// wall (or a slot) is thinner than the balls, step 1 pulls its two sheets together, the rays of
   /// 3b no longer see one sheet behind the other, and the patch signs are wrong for one of them
@@ -86,9 +73,6 @@ struct RayParityParams {
   /// cloud's median and two sheets within 8 delta, which miss parts that are thin everywhere).
   /// Measured: see RayParityParams in the commit of rfeps-consolidation-11 and docs/.
   bool thin_sheets = true;
-  /// Throws InvalidInputError unless disc_radius > 0, gap > 0, rays_per_patch >= 1,
-  /// 0.5 < majority <= 1, 0 < mixed_fraction <= 0.5, min_decided >= 1 and 0 <= min_decided_fraction <= 1.
-  void validate() const;
 };
 
 /// Crossings among the hit distances t > 0 of one ray (sorted in place): a hit farther than `gap`
@@ -116,10 +100,10 @@ struct ThinSheetInput {
 
 /// Step 3b of orient_normals_patches: `P` #P by 3 positions, `S` their oriented normals (signs
 /// changed in place), `patch` the smooth patch of each point (0..np-1), `delta` the spacing that
-/// scales the discs and the gap. Rays from up to rays_per_patch points of each patch; a patch
-/// flips when at least `majority` of its decided points (at least min_decided) say inward, and
-/// the points of a patch whose decided points split (minority >= mixed_fraction) take the sign
-/// of their own rays. Nothing changes when under min_decided_fraction of the cast points decide.
+/// scales the discs and the gap. Rays from up to 64 points of each patch; a patch flips when at
+/// least 3/4 of its decided points (at least 8) say inward, and the points of a patch whose
+/// decided points split (minority at least a fifth) take the sign of their own rays. Nothing
+/// changes when under half of the cast points decide.
 /// With `thin` (and pp.thin_sheets), step 3c then signs the points of thin sheets
 /// (RayParityParams::thin_sheets).
 ParityCheckResult check_patch_signs(const Points& P, double delta, const std::vector<int>& patch, std::size_t np,

@@ -10,15 +10,13 @@
 /// i.e. sum ||d_ij||^2 (d_ij . n_i)^2 with d_ij = p'_i - p'_j; no regularizer on eps (paper).
 /// It is a sum of squares of rho_ij = ||d_ij|| (d_ij . n_i), smooth in eps and nearly linear
 /// (d_ij . n_i is linear in eps; ||d_ij|| is dominated by the tangential offset), so it is solved
-/// by L-BFGS over eps_i / delta with the analytic gradient (default, the paper's solver family)
-/// or, selectable, by Gauss-Newton: each iteration solves the sparse symmetric positive
-/// (semi)definite system J^T J s = -J^T rho by Jacobi-preconditioned conjugate gradients, followed
-/// by a backtracking line search on the true objective (never increases it). Measured on the clean
-/// 50K cube/block (consolidation_figures, RefineScope::NearEdgeZone): 30 L-BFGS iterations already
-/// reach the Gauss-Newton minimum within 1% (objective 2.54e-6 vs 2.51e-6 on the cube), and the
-/// edge points are no more accurate at the exact minimum, so L-BFGS stays the default; at 50K
-/// Gauss-Newton costs 5-15 s (CG on a poorly conditioned band) against 0.3-0.9 s. The objective is
-/// flat along rigid offsets of whole planar patches; both solvers start from eps = 0.
+/// by L-BFGS over eps_i / delta with the analytic gradient (the paper's solver family), 30
+/// iterations from eps = 0 (kRefineIterations). A Gauss-Newton solver (preconditioned CG and a line
+/// search, removed in rfeps-consolidation-11 with its four settings) reached the minimum exactly:
+/// on the clean 50K cube/block 30 L-BFGS iterations come within 1% of it (objective 2.54e-6 vs
+/// 2.51e-6 on the cube), the edge points were no more accurate at the exact minimum, and at 50K it
+/// cost 5-15 s against 0.3-0.9 s. The objective is flat along rigid offsets of whole planar
+/// patches.
 
 #include "core/knn.h"
 #include "core/types.h"
@@ -44,49 +42,26 @@ enum class RefineScope {
   All,
 };
 
-/// How eq:refinement is minimized.
-enum class RefineSolver {
-  Lbfgs,        ///< L-BFGS with max_iterations (default; the paper's solver family)
-  GaussNewton,  ///< Gauss-Newton + preconditioned CG + line search (converges to the minimum)
-};
+/// L-BFGS iterations of step 4 (the earlier parameter refine_points.max_iterations).
+inline constexpr int kRefineIterations = 30;
 
 struct RefinePointsParams {
+  /// RefineScope::NearEdgeZone frees one ring of neighbours around the edge-zone points (the
+  /// points with an edge-zone neighbour). Step 1 displaces points up to ~3 delta from an edge
+  /// (clean 50K cube: 0.05 delta at 2-3 delta, 0.013 at 3-4, 0.004 at 4-6); 2 rings cut the
+  /// residual displacement at 2-3 delta from 0.020 to 0.017 delta but did not improve the edge
+  /// points measurably (cube 0.633 vs 0.628 within 0.1 delta, block 0.679 vs 0.702).
   RefineScope scope = RefineScope::NearEdgeZone;  ///< which eps_i are variables (see RefineScope)
-  /// For RefineScope::NearEdgeZone: how many rings of neighbours around the edge-zone points are
-  /// variables too (1 = points with an edge-zone neighbour). Step 1 displaces points up to ~3 delta
-  /// from an edge (clean 50K cube: 0.05 delta at 2-3 delta, 0.013 at 3-4, 0.004 at 4-6); 2 rings
-  /// cut the residual displacement at 2-3 delta from 0.020 to 0.017 delta but do not improve the
-  /// edge points measurably (cube 0.633 vs 0.628 within 0.1 delta, block 0.679 vs 0.702).
-  int rings = 1;
-  RefineSolver solver = RefineSolver::Lbfgs;  ///< minimizer of eq:refinement (see RefineSolver)
-  int gauss_newton_iterations = 10;  ///< Gauss-Newton iteration cap (solver GaussNewton)
-  int cg_iterations = 400;           ///< CG iteration cap per Gauss-Newton step
-  double cg_tolerance = 1e-6;        ///< CG stops at ||residual|| <= cg_tolerance ||J^T rho||
-  /// Gauss-Newton only: also optimize the normals of the active off-edge points (our deviation;
-  /// false = eq:refinement with the step-3 normals fixed). Their step-1 normals are tilted where
-  /// step 1 rounded the edge, and positions made consistent with tilted normals stay rounded; with
-  /// free normals the minimum of the objective is a planar patch (zero residual), which
-  /// Gauss-Newton reaches on an isolated bump (tests). The points still move along their step-3
-  /// normals. Measured on the clean 50K cube it lowers the objective (2.3e-6 -> 0.86e-6) but not
-  /// the edge-point error (the edge-zone normals stay fixed and tilted), so it is off by default.
-  bool free_normals = false;
   double angle_deg = 30.0;  ///< Neigh' keeps neighbours with Angle(n_i, n_j) <= this (paper pi/6)
-  int max_iterations = 30;  ///< L-BFGS iteration cap (0 = no refinement, both solvers)
-  /// L-BFGS stops when the objective decreased by less than this fraction over 3 iterations;
-  /// Gauss-Newton when one iteration decreased it by less than this fraction.
-  double relative_tolerance = 1e-5;
-  int memory = 6;           ///< L-BFGS memory
-  /// Throws InvalidInputError on an angle outside (0,180], negative iterations/tolerance, memory < 1,
-  /// rings < 1, cg_iterations < 1 or cg_tolerance not in (0,1).
+  /// Throws InvalidInputError on an angle outside (0,180].
   void validate() const;
 };
 
 struct RefinePointsResult {
   Points P;                  ///< #P by 3 refined positions
-  Points N;                  ///< #P by 3 normals: refined where free (free_normals), else the input
+  Points N;                  ///< #P by 3 normals: the input's (eq:refinement moves the points only)
   std::vector<double> eps;   ///< offsets along the normals (input length unit)
-  int iterations = 0;             ///< L-BFGS or Gauss-Newton iterations
-  int cg_iterations = 0;          ///< total CG iterations (Gauss-Newton)
+  int iterations = 0;             ///< L-BFGS iterations
   std::size_t variables = 0;      ///< number of free offsets
   double objective_initial = 0, objective_final = 0;
 };
@@ -119,24 +94,6 @@ class RefineObjective {
   std::vector<double> f_;
   Points q_;
 };
-
-struct GaussNewtonOutcome {
-  int iterations = 0, cg_iterations = 0;
-  double objective_initial = 0, objective_final = 0;
-};
-
-/// Minimizes sum_i sum_{e = (i->j) kept} |d_e|^2 (d_e . n_i)^2, d_e = q_i - q_j,
-/// q_k = p_k + delta x_k N_k, over x (#P entries; entries of inactive points stay as given) and,
-/// for points with free_normal[k] != 0 (empty = none), over their unit normals n_k (started at
-/// N_k; the points still move along the input N_k). With no free normal this is eq:refinement.
-/// Gauss-Newton on the residuals |d_e| (d_e . n_i), Jacobi-preconditioned CG for each step, and a
-/// backtracking line search, so the objective never increases. `keep`: per neighbourhood entry,
-/// whether its term is in the sum (see RefineObjective::kept()). `Nout`: #P by 3 final normals.
-/// Throws InvalidInputError on mismatched sizes. Exposed for tests.
-GaussNewtonOutcome gauss_newton_refine(const Points& P, const Points& N, const Neighbourhoods& nb, double delta,
-                                       const std::vector<char>& keep, const std::vector<std::uint8_t>& active,
-                                       const std::vector<std::uint8_t>& free_normal, const RefinePointsParams& params,
-                                       Eigen::VectorXd& x, Points& Nout);
 
 /// Step 4. `P`, `N`: #P by 3 positions and (regularized) unit normals; `nb`: neighbourhoods;
 /// `delta`: spacing; `in_zone`: step-2 labels (#P), used by RefineScope::EdgeZone. Throws InvalidInputError on invalid parameters or mismatched sizes.

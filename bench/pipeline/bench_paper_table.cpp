@@ -102,7 +102,7 @@ const StageInputs& inputs(std::size_t n) {
   s.P = s.raw.P;
   fit_normalization(s.P, Normalization::UnitCube).apply(s.P);
   s.N0 = s.raw.N;
-  if (p.spatial_order) {  // the processing order consolidate() uses (core/spatial_order.h)
+  {  // the processing order consolidate() uses (core/spatial_order.h)
     const std::vector<int> order = morton_order(s.P);
     s.P = permute_rows(s.P, order);
     s.N0 = permute_rows(s.N0, order);

@@ -477,8 +477,8 @@ int main(int argc, char** argv) {
         for (double v : slide) big += v > 1.0;
         std::printf("  slide along the edge /d: median %.3f p95 %.3f max %.2f, > 1 d: %zu\n", quantile(slide, 0.5),
                     quantile(slide, 0.95), quantile(slide, 1.0), big);
-        std::printf("  refine: %zu variables, %d iterations, %d cg, objective %.4e -> %.4e\n", rp.variables,
-                    rp.iterations, rp.cg_iterations, rp.objective_initial, rp.objective_final);
+        std::printf("  refine: %zu variables, %d iterations, objective %.4e -> %.4e\n", rp.variables,
+                    rp.iterations, rp.objective_initial, rp.objective_final);
       }
       // D. Gaps > 3 delta: where along the edge, and why.
       {

@@ -103,7 +103,6 @@ TEST(ShippedConfigs, PipelineConfigsParseToTheirStatedValues) {
   EXPECT_EQ(step1.consolidation.denoise.filter_angle_deg, 0.0);
   EXPECT_EQ(step1.consolidation.denoise.orientation, pipeline::NormalOrientation::Mst);
   EXPECT_EQ(step1.consolidation.denoise.max_offset_noise, 0.0);
-  EXPECT_EQ(fixed.consolidation.refine_points.max_iterations, pipeline::RefinePointsParams().max_iterations);
 }
 
 TEST(ShippedConfigs, DevelopmentHalvesAreDisjointAndCoverTheDevelopmentModels) {

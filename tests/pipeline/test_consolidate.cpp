@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cstdio>
 #include <omp.h>
 
@@ -122,25 +124,45 @@ TEST(Consolidate, IndependentOfTheThreadCount) {
 }
 
 // The Morton processing order is a memory layout: the outputs come back in the input order, and a
-// noisy 5K L-block gives the same labels and, up to round-off, the same positions and normals as the
-// input order.
-TEST(Consolidate, SpatialOrderChangesOnlyTheLayout) {
+// noisy 5K L-block given in another order gives the same labels and, up to round-off, the same
+// positions and normals, permuted alike (the generated edge points are ordered by their source).
+TEST(Consolidate, PermutedInputGivesThePermutedOutput) {
   const test::SampledShape s = test::sample(test::lblock(), 5000, 0.005, 12);
-  PointCloud in;
+  const Eigen::Index n = s.cloud.P.rows();
+  std::vector<int> perm(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) perm[static_cast<std::size_t>(i)] = static_cast<int>((i * 7919) % n);
+  PointCloud in, shuffled;
   in.P = s.cloud.P;
-  ConsolidationParams p;
-  p.spatial_order = false;
-  const ConsolidationResult a = consolidate(in, p);
-  p.spatial_order = true;
-  const ConsolidationResult b = consolidate(in, p);
+  shuffled.P.resize(n, 3);
+  for (Eigen::Index k = 0; k < n; ++k) shuffled.P.row(k) = in.P.row(perm[static_cast<std::size_t>(k)]);
+  const ConsolidationResult a = consolidate(in, ConsolidationParams());
+  const ConsolidationResult b = consolidate(shuffled, ConsolidationParams());
   ASSERT_EQ(a.cloud.P.rows(), b.cloud.P.rows());
-  EXPECT_EQ(a.cloud.labels, b.cloud.labels);
   EXPECT_EQ(a.edge_zone_points, b.edge_zone_points);
-  const double tol = 1e-6 * a.delta;
   EXPECT_EQ(a.edge_points_filled, b.edge_points_filled);
-  EXPECT_LT((a.cloud.P - b.cloud.P).cwiseAbs().maxCoeff(), tol);
-  EXPECT_LT((a.cloud.N - b.cloud.N).cwiseAbs().maxCoeff(), 1e-6);
-  EXPECT_LT((a.step1_normals - b.step1_normals).cwiseAbs().maxCoeff(), 1e-6);
+  const double tol = 1e-6 * a.delta;
+  double dp = 0, dn = 0, d1 = 0;
+  std::size_t label_diff = 0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const auto i = static_cast<Eigen::Index>(perm[static_cast<std::size_t>(k)]);
+    dp = std::max(dp, (a.cloud.P.row(i) - b.cloud.P.row(k)).cwiseAbs().maxCoeff());
+    dn = std::max(dn, (a.cloud.N.row(i) - b.cloud.N.row(k)).cwiseAbs().maxCoeff());
+    d1 = std::max(d1, (a.step1_normals.row(i) - b.step1_normals.row(k)).cwiseAbs().maxCoeff());
+    label_diff += a.cloud.labels[static_cast<std::size_t>(i)] != b.cloud.labels[static_cast<std::size_t>(k)];
+  }
+  EXPECT_EQ(label_diff, 0u);
+  EXPECT_LT(dp, tol);
+  EXPECT_LT(dn, 1e-6);
+  EXPECT_LT(d1, 1e-6);
+  // The edge points as a set (their order follows their sources' input rows, which differ).
+  const Points Ea = a.cloud.P.bottomRows(a.cloud.P.rows() - n), Eb = b.cloud.P.bottomRows(b.cloud.P.rows() - n);
+  double worst = 0;
+  for (Eigen::Index e = 0; e < Ea.rows(); ++e) {
+    double best = std::numeric_limits<double>::infinity();
+    for (Eigen::Index f = 0; f < Eb.rows(); ++f) best = std::min(best, (Ea.row(e) - Eb.row(f)).squaredNorm());
+    worst = std::max(worst, std::sqrt(best));
+  }
+  EXPECT_LT(worst, tol);
 }
 
 TEST(Consolidate, PerturbationFlipsBeforeTheEdgeZone) {

@@ -47,22 +47,16 @@ TEST(ConsolidateLong, CleanAnalyticLBlock50K) {
   EXPECT_GE(f.precision, 0.99);
 }
 
-// The truncated solve of equa:6 (EdgePointSolve::Truncated) stops the edge points sliding along
-// the lines (EdgePoints.TruncatedSolveDoesNotSlideAlongTheLine), so it covers at least as much of
-// the edge length as the exact solve; both without the gap filling, which covers everything. The
-// margin shrank as the normals improved: covered 0.915 vs 0.883 (rfeps-consolidation-4), 0.938 vs
-// 0.924 (6), 0.942 vs 0.939 (7), 0.943 vs 0.943 (8).
-TEST(ConsolidateLong, TruncatedEdgeSolveCoversAtLeastAsMuch50K) {
+// Without the gap filling, the exact solve of equa:6 alone still puts 98% of the clean cube's
+// edge points within 0.1 delta of its edges (a truncated solve, which covered at most as much,
+// 0.943 vs 0.943 under rfeps-consolidation-8, was removed in rfeps-consolidation-11).
+TEST(ConsolidateLong, ExactEdgeSolveWithoutFilling50K) {
   ConsolidationParams p;
   p.edge_points.fill_gap_length = 0;
   const test::ConsolidationFigures e = test::run_consolidation("cube", 50000, 0.0, p);
-  p.edge_points.solve = EdgePointSolve::Truncated;
-  const test::ConsolidationFigures t = test::run_consolidation("cube", 50000, 0.0, p);
   print("cube exact, no filling", e);
-  print("cube truncated, no filling", t);
-  EXPECT_GE(t.covered, e.covered);
   EXPECT_GE(e.within_01_delta, 0.98);
-  EXPECT_GE(t.within_01_delta, 0.98);
+  EXPECT_GE(e.covered, 0.9);
 }
 
 // At 0.5% noise and 50K samples sigma is ~0.65 delta. The orientation target: >= 99.5% of

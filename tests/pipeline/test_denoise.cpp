@@ -3,6 +3,7 @@
 #include "core/random.h"
 #include "pipeline/denoise.h"
 #include "pipeline/neighbourhood.h"
+#include "pipeline/orient_normals.h"
 #include "pipeline/pca_normals.h"
 #include "tests/pipeline/analytic_shapes.h"
 
@@ -82,14 +83,10 @@ TEST(Denoise, FeatureFilterKeepsCleanEdgesSharp) {
   paper.xi = 0.1;
   paper.max_iterations = 10;
   paper.orientation = NormalOrientation::Mst;
-  DenoiseParams input = paper;  // the filter on the input's sharp normals
-  input.filter_angle_deg = 30;
-  input.filter_source = FilterSource::Input;
-  const double p = offset_after(paper), i = offset_after(input), d = offset_after(DenoiseParams());
-  // Measured (12K points, seed 6): 0.152 without the filter, 0.012 with it on the input's
-  // normals, 0.034 with the defaults (filter on the first run's normals, xi 0.01, 30 iterations).
+  const double p = offset_after(paper), d = offset_after(DenoiseParams());
+  // Measured (12K points, seed 6): 0.152 without the filter, 0.034 with the defaults (filter on
+  // the first solve's normals, xi 0.01, 30 iterations).
   EXPECT_GT(p, 0.05);
-  EXPECT_LT(i, 0.02);
   EXPECT_LT(d, 0.3 * p);
 }
 
@@ -294,9 +291,6 @@ TEST(Denoise, InvalidParametersThrow) {
   p = DenoiseParams();
   p.max_iterations = -1;
   EXPECT_THROW(p.validate(), InvalidInputError);
-  p = DenoiseParams();
-  p.memory = 0;
-  EXPECT_THROW(p.validate(), InvalidInputError);
   for (double a : {-1.0, 90.0, std::nan("")}) {
     p = DenoiseParams();
     p.filter_angle_deg = a;
@@ -304,9 +298,6 @@ TEST(Denoise, InvalidParametersThrow) {
   }
   NeighbourhoodParams np;
   np.radius = 0;
-  EXPECT_THROW(np.validate(), InvalidInputError);
-  np = NeighbourhoodParams();
-  np.min_points = -2;
   EXPECT_THROW(np.validate(), InvalidInputError);
   Points tiny(3, 3);
   tiny.setRandom();
@@ -322,12 +313,12 @@ TEST(Neighbourhoods, SelfFirstSymmetricAndFallback) {
   EXPECT_GE(r.fallback_count, 1u);
   const std::size_t last = static_cast<std::size_t>(P.rows() - 1);
   EXPECT_EQ(r.nb.count(last), 6u);
-  NeighbourhoodParams none;
-  none.min_points = 0;
-  const NeighbourhoodResult plain = build_neighbourhoods(P, none);
-  EXPECT_EQ(plain.nb.count(last), 1u);  // only itself in its ball
+  // The plain r-balls: only itself in the isolated point's; the fallback points are those with
+  // fewer than kMinBallPoints.
+  const Neighbourhoods plain = KdTree(P).radius_all(r.r, true);
+  EXPECT_EQ(plain.count(last), 1u);
   std::size_t sparse = 0;
-  for (std::size_t i = 0; i < plain.nb.size(); ++i) sparse += plain.nb.count(i) < 6;
+  for (std::size_t i = 0; i < plain.size(); ++i) sparse += plain.count(i) < static_cast<std::size_t>(kMinBallPoints);
   EXPECT_EQ(sparse, r.fallback_count);
   for (std::size_t i = 0; i < r.nb.size(); ++i) ASSERT_EQ(r.nb.begin(i)[0], static_cast<int>(i));
   const ReverseEntries rev = transpose_neighbourhoods(r.nb);

@@ -1,4 +1,4 @@
-// Step 5: the closed-form and truncated solves of equa:6 and the gap filling.
+// Step 5: the closed-form solve of equa:6, the ball bound and the gap filling.
 #include "core/errors.h"
 #include "core/knn.h"
 #include "core/random.h"
@@ -14,29 +14,10 @@
 namespace rfeps::pipeline {
 namespace {
 
-// The truncated solve of equa:6 keeps the source's position along a feature line whose normals
-// are tilted along it (the exact solve slides), and still pulls to a corner.
-TEST(EdgePoints, TruncatedSolveDoesNotSlideAlongTheLine) {
+// equa:6 at a corner: three orthogonal planes through the origin pull the point onto it (the
+// paper's remark), whatever the source's position within the ball.
+TEST(EdgePoints, ExactSolvePullsToACorner) {
   std::vector<Eigen::Vector3d> Pj, Nj;
-  const double tilt = 2.0 * M_PI / 180.0;
-  SplitMix64 rng(8);
-  for (int j = 0; j < 8; ++j) {
-    Pj.emplace_back(0.0, 0.1 * j, -0.2 - 0.01 * j);
-    Nj.push_back(Eigen::Vector3d(1, (2 * rng.uniform() - 1) * std::sin(tilt), 0).normalized());
-    Pj.emplace_back(0.2 + 0.01 * j, 0.1 * j, 0.0);
-    Nj.push_back(Eigen::Vector3d(0, (2 * rng.uniform() - 1) * std::sin(tilt), 1).normalized());
-  }
-  const Eigen::Vector3d q(0.03, 0.37, 0.02);
-  const Eigen::Vector3d exact = solve_edge_point(q, Pj, Nj, 0.01);
-  const Eigen::Vector3d trunc = solve_edge_point_truncated(q, Pj, Nj, 0.01, 0.05);
-  // Measured: the exact solve slides by 0.0070 (0.07 of the point spacing 0.1), the truncated one
-  // by 1.2e-5.
-  EXPECT_GT(std::abs(exact.y() - 0.37), 0.005);
-  EXPECT_LT(std::abs(trunc.y() - 0.37), 1e-4);
-  EXPECT_LT(std::hypot(trunc.x(), trunc.z()), 0.01);  // and still lands on the line
-  // A corner: three orthogonal planes through the origin.
-  Pj.clear();
-  Nj.clear();
   for (int j = 0; j < 6; ++j) {
     Pj.emplace_back(0.0, 0.1 + 0.01 * j, 0.2);
     Nj.emplace_back(1, 0, 0);
@@ -45,11 +26,8 @@ TEST(EdgePoints, TruncatedSolveDoesNotSlideAlongTheLine) {
     Pj.emplace_back(0.2 - 0.01 * j, 0.1, 0.0);
     Nj.emplace_back(0, 0, 1);
   }
-  EXPECT_LT(solve_edge_point_truncated(q, Pj, Nj, 0.01, 0.05).norm(), 1e-3);
-  EXPECT_THROW(solve_edge_point_truncated(q, Pj, Nj, 0.01, 1.0), InvalidInputError);
-  EdgePointsParams ep;
-  ep.truncation = 0;
-  EXPECT_THROW(ep.validate(), InvalidInputError);
+  const Eigen::Vector3d q(0.03, 0.07, 0.02);
+  EXPECT_LT(solve_edge_point(q, Pj, Nj, 0.01).norm(), 1e-3);
 }
 
 TEST(EdgePoints, ClosedFormMatchesADenseSolveAndFindsTheEdgeLine) {
@@ -147,90 +125,18 @@ struct GapFixture {
 
 // Junction ends (EdgePointsParams::fill_junction_lateral) at a cube corner: the faces z = 0,
 // y = 0 and x = 0 grid-sampled (spacing h) in the positive octant, the x-axis edge 40 h long.
-// Edge points on the axis over [30 h, 38 h], 0.3 h off it over [6 h, 10 h] (off the planes of
-// their sources' neighbours: untrusted, as next to the block's corners at seed 1), and one at the
-// corner, whose source's ball holds all three faces (no line direction). An untrusted point starts
-// no fill, so the 6 h to the corner stay empty; with junction ends the stretch up to a corner point
-// within fill_junction_lateral of its line is filled: ceil(6 / 1.4) - 1 = 4 points.
-TEST(EdgePoints, JunctionEndsFillTheStretchUpToACorner) {
-  const double h = 0.01;
-  std::vector<Eigen::Vector3d> p, n;
-  for (int i = 0; i < 40; ++i)
-    for (int j = 0; j <= 5; ++j) {
-      p.emplace_back(i * h, j * h, 0.0);
-      n.emplace_back(0, 0, 1);
-      if (j > 0) {
-        p.emplace_back(i * h, 0.0, j * h);
-        n.emplace_back(0, 1, 0);
-      }
-    }
-  for (int j = 1; j <= 5; ++j)
-    for (int k = 1; k <= 5; ++k) {
-      p.emplace_back(0.0, j * h, k * h);
-      n.emplace_back(1, 0, 0);
-    }
-  Points P(static_cast<Eigen::Index>(p.size()), 3), N(P.rows(), 3);
-  for (Eigen::Index i = 0; i < P.rows(); ++i) {
-    P.row(i) = p[static_cast<std::size_t>(i)].transpose();
-    N.row(i) = n[static_cast<std::size_t>(i)].transpose();
-  }
-  const KdTree tree(P);
-  const Neighbourhoods nb = tree.radius_all(2 * h, true);
-  EdgePointsResult ep;
-  std::vector<Eigen::Vector3d> z;
-  for (int k = 60; k <= 76; ++k) z.emplace_back(k * h / 2, 0, 0);
-  for (int k = 12; k <= 20; ++k) z.emplace_back(k * h / 2, 0.3 * h, 0);
-  z.emplace_back(0, 0, 0);
-  ep.P.resize(static_cast<Eigen::Index>(z.size()), 3);
-  ep.N.resize(ep.P.rows(), 3);
-  std::vector<int> idx;
-  std::vector<double> d2;
-  for (std::size_t t = 0; t < z.size(); ++t) {
-    ep.P.row(static_cast<Eigen::Index>(t)) = z[t].transpose();
-    tree.knn(Eigen::Vector3d(z[t].x(), 0, 0), 1, idx, d2);
-    ep.source.push_back(idx[0]);
-    ep.N.row(static_cast<Eigen::Index>(t)) = N.row(idx[0]);
-  }
-  EXPECT_EQ(EdgePointsParams().fill_junction_lateral, 0.0);  // off by default
-  EdgePointsResult off = ep;
-  fill_edge_gaps(off, P, N, nb, h, 2 * h, EdgePointsParams());
-  EXPECT_EQ(off.filled, 0u);
-  EdgePointsParams on;
-  on.fill_junction_lateral = 0.5;
-  EdgePointsResult filled = ep;
-  fill_edge_gaps(filled, P, N, nb, h, 2 * h, on);
-  ASSERT_EQ(filled.filled, 4u);
-  for (Eigen::Index t = ep.P.rows(); t < filled.P.rows(); ++t) {
-    EXPECT_GT(filled.P(t, 0), 0.5 * h);
-    EXPECT_LT(filled.P(t, 0), 5.5 * h);
-    EXPECT_LT(std::hypot(filled.P(t, 1), filled.P(t, 2)), 0.31 * h);  // on the chord to the corner
-  }
-  // A corner point farther than fill_junction_lateral from the line ends nothing.
-  EdgePointsParams narrow;
-  narrow.fill_junction_lateral = 0.2;
-  EdgePointsResult far = ep;
-  fill_edge_gaps(far, P, N, nb, h, 2 * h, narrow);
-  EXPECT_EQ(far.filled, 0u);
-  for (double v : {-1.0, std::nan("")}) {
-    EdgePointsParams bad;
-    bad.fill_junction_lateral = v;
-    EXPECT_THROW(bad.validate(), InvalidInputError) << v;
-  }
-}
-
 TEST(EdgePoints, GapFillingInsertsPointsOnTheLineOnlyWhereTheSurfaceIs) {
   EdgePointsParams p;
   p.fill_gap_length = 12;  // units of delta = h
-  p.fill_spacing = 1;
   const GapFixture full(1, 0);  // the whole surface
   const double h = full.h;
-  // A 6h gap between x = 10h and 16h: ceil(6 / 1) - 1 = 5 points, h apart, on the axis.
+  // A 6h gap between x = 10h and 16h: ceil(6 / 1.4) - 1 = 4 points, 1.2 h apart, on the axis.
   EdgePointsResult ep = full.edge_points(10 * h, 16 * h);
   const Eigen::Index before = ep.P.rows();
   fill_edge_gaps(ep, full.P, full.N, full.nb, h, 2 * h, p);
-  ASSERT_EQ(ep.filled, 5u);
-  ASSERT_EQ(ep.P.rows(), before + 5);
-  ASSERT_EQ(ep.source.size(), static_cast<std::size_t>(before + 5));
+  ASSERT_EQ(ep.filled, 4u);
+  ASSERT_EQ(ep.P.rows(), before + 4);
+  ASSERT_EQ(ep.source.size(), static_cast<std::size_t>(before + 4));
   std::vector<double> xs;
   for (Eigen::Index t = before; t < ep.P.rows(); ++t) {
     EXPECT_LT(std::hypot(ep.P(t, 1), ep.P(t, 2)), 1e-12);
@@ -238,14 +144,14 @@ TEST(EdgePoints, GapFillingInsertsPointsOnTheLineOnlyWhereTheSurfaceIs) {
     xs.push_back(ep.P(t, 0));
   }
   std::sort(xs.begin(), xs.end());
-  for (std::size_t k = 0; k < xs.size(); ++k) EXPECT_NEAR(xs[k], (11.0 + static_cast<double>(k)) * h, 1e-12);
-  // The defaults (10 delta, 1.4 delta apart): ceil(6 / 1.4) - 1 = 4 points.
+  for (std::size_t k = 0; k < xs.size(); ++k) EXPECT_NEAR(xs[k], (10.0 + 1.2 * static_cast<double>(k + 1)) * h, 1e-12);
+  EXPECT_EQ(kFillSpacing, 1.4);
+  // The default length (10 delta) holds the same gap.
   EXPECT_EQ(EdgePointsParams().fill_gap_length, 10.0);
-  EXPECT_EQ(EdgePointsParams().fill_spacing, 1.4);
   EdgePointsResult def = full.edge_points(10 * h, 16 * h);
   fill_edge_gaps(def, full.P, full.N, full.nb, h, 2 * h, EdgePointsParams());
   EXPECT_EQ(def.filled, 4u);
-  // A gap of at most 2 fill_spacing (2.5 h < 2.8 h) is left as it is.
+  // A gap of at most 2 kFillSpacing (2.5 h < 2.8 h) is left as it is.
   EdgePointsResult short_gap = full.edge_points(10 * h, 12.5 * h);
   fill_edge_gaps(short_gap, full.P, full.N, full.nb, h, 2 * h, EdgePointsParams());
   EXPECT_EQ(short_gap.filled, 0u);
@@ -262,9 +168,9 @@ TEST(EdgePoints, GapFillingInsertsPointsOnTheLineOnlyWhereTheSurfaceIs) {
   EXPECT_EQ(longer.filled, 0u);
   // Two edge points 6 h apart and 0.3 h off the edge, off the planes of their sources' neighbours
   // (RMS residual ~0.2 h, against a median of 0 over the on-line points at 30-38 h, farther than
-  // fill_gap_length, and a floor of 0.05 h): untrusted, so neither starts a link and the gap
-  // stays; with fill_residual_factor 0 every edge point is trusted and the gap gets 5 points.
-  {
+  // fill_gap_length, and a floor of 0.05 h): untrusted (kFillResidualFactor), so neither starts a
+  // link and the gap stays; the same two points on the edge are trusted and the gap gets 4 points.
+  for (const double off_line : {0.3, 0.0}) {
     EdgePointsResult ep2 = full.edge_points(0, 30 * h);  // on the axis over [30 h, 38 h]
     const Eigen::Index k0 = ep2.P.rows();
     ep2.P.conservativeResize(k0 + 2, 3);
@@ -273,20 +179,13 @@ TEST(EdgePoints, GapFillingInsertsPointsOnTheLineOnlyWhereTheSurfaceIs) {
     std::vector<int> idx;
     std::vector<double> d2;
     for (int e2 = 0; e2 < 2; ++e2) {
-      ep2.P.row(k0 + e2) << (10 + 6 * e2) * h, 0.3 * h, 0;
+      ep2.P.row(k0 + e2) << (10 + 6 * e2) * h, off_line * h, 0;
       tree.knn(Eigen::Vector3d((10 + 6 * e2) * h, 0, 0), 1, idx, d2);
       ep2.source.push_back(idx[0]);
       ep2.N.row(k0 + e2) = full.N.row(idx[0]);
     }
-    EdgePointsResult trusting = ep2;
     fill_edge_gaps(ep2, full.P, full.N, full.nb, h, 2 * h, p);
-    EXPECT_EQ(ep2.filled, 0u);
-    EdgePointsParams all = p;
-    all.fill_residual_factor = 0;
-    fill_edge_gaps(trusting, full.P, full.N, full.nb, h, 2 * h, all);
-    EXPECT_EQ(trusting.filled, 5u);
-    EXPECT_EQ(EdgePointsParams().fill_residual_factor, 3.0);  // the defaults
-    EXPECT_EQ(EdgePointsParams().fill_residual_floor, 0.05);
+    EXPECT_EQ(ep2.filled, off_line > 0 ? 0u : 4u) << off_line;
   }
   // No surface within r of the gap's middle (a groove across the edge): nothing inserted.
   const GapFixture groove(8.5 * h, 17.5 * h);
@@ -298,19 +197,8 @@ TEST(EdgePoints, GapFillingInsertsPointsOnTheLineOnlyWhereTheSurfaceIs) {
   bad.fill_gap_length = -1;
   EXPECT_THROW(fill_edge_gaps(ep, full.P, full.N, full.nb, h, 2 * h, bad), InvalidInputError);
   bad = p;
-  bad.fill_spacing = 0;
+  bad.max_shift = -1;
   EXPECT_THROW(bad.validate(), InvalidInputError);
-  bad = p;
-  bad.fill_angle_deg = 90;
-  EXPECT_THROW(bad.validate(), InvalidInputError);
-  for (double v : {-1.0, std::nan("")}) {
-    bad = p;
-    bad.fill_residual_factor = v;
-    EXPECT_THROW(bad.validate(), InvalidInputError) << v;
-    bad = p;
-    bad.fill_residual_floor = v;
-    EXPECT_THROW(bad.validate(), InvalidInputError) << v;
-  }
 }
 
 }  // namespace

@@ -300,14 +300,10 @@ TEST(EdgeZone, CornerTargetsAdmitCornersButNotSheetsOrTubes) {
   EXPECT_EQ(b.count, static_cast<std::size_t>(k));
   EXPECT_EQ(b.thin + b.sheets, static_cast<std::size_t>(2 * k));
   EXPECT_EQ(b.cost[0], a.cost[0]);  // Cost and Angle stay the two-target ones
-  // A corner whose targets must lie at most 60 degrees apart is none.
-  EdgeZoneParams narrow;
-  narrow.corner_max_angle_deg = 60;
-  EXPECT_EQ(edge_zone(P, N, nb, narrow).corner, 0u);
-  for (double bad : {30.0, 20.0, 181.0, std::nan("")}) {
-    narrow.corner_max_angle_deg = bad;
-    EXPECT_THROW(narrow.validate(), InvalidInputError) << bad;
-  }
+  // A corner whose targets must lie more than 100 degrees apart is none.
+  EdgeZoneParams wide;
+  wide.angle_deg = 100;
+  EXPECT_EQ(edge_zone(P, N, nb, wide).corner, 0u);
 }
 
 TEST(EdgeZone, InvalidParametersThrow) {
@@ -321,7 +317,7 @@ TEST(EdgeZone, InvalidParametersThrow) {
   p.cost_threshold = -0.1;
   EXPECT_THROW(p.validate(), InvalidInputError);
   p = EdgeZoneParams();
-  p.max_iterations = 0;
+  p.angle_deg = 150;  // no corner could have its three targets between 150 and 150 degrees apart
   EXPECT_THROW(p.validate(), InvalidInputError);
   Points P(2, 3), N(3, 3);
   Neighbourhoods nb;

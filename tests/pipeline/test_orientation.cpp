@@ -3,6 +3,7 @@
 #include "core/errors.h"
 #include "pipeline/denoise.h"
 #include "pipeline/neighbourhood.h"
+#include "pipeline/orient_normals.h"
 #include "pipeline/pca_normals.h"
 #include "tests/pipeline/orientation_checks.h"
 
@@ -154,20 +155,16 @@ TEST(Orientation, PatchesKeepTheTwoSidesOfAThinPlateApart) {
   const NeighbourhoodResult adaptive = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
   ASSERT_EQ(adaptive.radius, 3.0);
   ASSERT_EQ(adaptive.base_nb.size(), adaptive.nb.size());
-  auto run = [&](int support, PatchPropagation propagation, bool parity = false) {
+  auto run = [&](bool parity) {
     DenoiseParams dp;
     dp.orientation = NormalOrientation::Patches;
-    dp.patch_orientation.min_support = support;
-    dp.patch_orientation.propagation = propagation;
     dp.patch_orientation.parity.enabled = parity;
     const DenoiseResult d = denoise(s.cloud.P, nbr.nb, nbr.delta, dp);
     return test::orientation_breakdown(plate, s.cloud.P, d.N, s.cloud.N, nbr.delta);
   };
   std::printf("plate thickness %.2f delta, sigma %.2f delta\n", kThick / nbr.delta,
               0.005 * std::sqrt(1.0 + 0.36 + kThick * kThick) / nbr.delta);
-  const test::OrientationBreakdown single = run(1, PatchPropagation::SpanningTree);
-  const test::OrientationBreakdown tree = run(3, PatchPropagation::SpanningTree);
-  const test::OrientationBreakdown joint = run(3, PatchPropagation::Agglomerative);
+  const test::OrientationBreakdown joint = run(false);
   auto run_adaptive = [&](bool base, bool parity = false) {
     DenoiseParams dp;
     dp.patch_orientation.parity.enabled = parity;
@@ -177,29 +174,22 @@ TEST(Orientation, PatchesKeepTheTwoSidesOfAThinPlateApart) {
     return test::orientation_breakdown(plate, s.cloud.P, d.N, s.cloud.N, adaptive.delta);
   };
   const test::OrientationBreakdown kept = run_adaptive(true), wide = run_adaptive(false);
-  // The ray-parity check (RayParityParams, on by default) repairs both failures.
-  const test::OrientationBreakdown single_parity = run(1, PatchPropagation::SpanningTree, true),
-                                   wide_parity = run_adaptive(false, true), kept_parity = run_adaptive(true, true);
+  // The ray-parity check (RayParityParams, on by default) repairs the 3-delta balls' failure.
+  const test::OrientationBreakdown wide_parity = run_adaptive(false, true), kept_parity = run_adaptive(true, true);
   DenoiseParams mp;
   mp.orientation = NormalOrientation::Mst;
   const DenoiseResult dm = denoise(s.cloud.P, nbr.nb, nbr.delta, mp);
   report("plate, mst", test::orientation_breakdown(plate, s.cloud.P, dm.N, s.cloud.N, nbr.delta));
-  report("plate, support 1, tree", single);
-  report("plate, support 3, tree", tree);
-  report("plate, support 3, agglomerative", joint);
+  report("plate, patches (support 3, agglomerative)", joint);
   report("plate, adaptive radius, 2-delta orientation balls", kept);
   report("plate, adaptive radius, 3-delta orientation balls", wide);
-  report("plate, support 1, tree, parity", single_parity);
   report("plate, adaptive, 3-delta balls, parity", wide_parity);
   report("plate, adaptive, 2-delta balls, parity", kept_parity);
-  EXPECT_GT(single.inward_fraction(), 0.1);
-  EXPECT_LT(tree.inward_fraction(), 0.001);
   EXPECT_LT(joint.inward_fraction(), 0.001);
   EXPECT_LT(kept.inward_fraction(), 0.003);
   EXPECT_GT(wide.inward_fraction(), 0.1);
-  // Measured: 0.0159 and 0.0240 (what is left lies where step 1 pulled the two sides within a
-  // gap of each other, which no ray can tell apart), 0.0008.
-  EXPECT_LT(single_parity.inward_fraction(), 0.03);
+  // Measured: 0.0240 (what is left lies where step 1 pulled the two sides within a gap of each
+  // other, which no ray can tell apart), 0.0008.
   EXPECT_LT(wide_parity.inward_fraction(), 0.03);
   EXPECT_LT(kept_parity.inward_fraction(), 0.003);
 }
@@ -226,35 +216,12 @@ TEST(Orientation, PatchesSeparateComponentsAreEachOutward) {
   EXPECT_EQ(agree, counted);
 }
 
-TEST(Orientation, PatchParametersAndSizesAreChecked) {
-  PatchOrientationParams p;
-  EXPECT_NO_THROW(p.validate());
-  p.smooth_angle_deg = 0;
-  EXPECT_THROW(p.validate(), InvalidInputError);
-  p = PatchOrientationParams();
-  p.smooth_angle_deg = 40;  // above patch_angle_deg
-  EXPECT_THROW(p.validate(), InvalidInputError);
-  p = PatchOrientationParams();
-  p.patch_angle_deg = 90;
-  EXPECT_THROW(p.validate(), InvalidInputError);
-  p = PatchOrientationParams();
-  p.crease_angle_deg = -1;
-  EXPECT_THROW(p.validate(), InvalidInputError);
-  p = PatchOrientationParams();
-  p.min_support = 0;
-  EXPECT_THROW(p.validate(), InvalidInputError);
-  DenoiseParams dp;
-  dp.patch_orientation.crease_angle_deg = 95;
-  EXPECT_THROW(dp.validate(), InvalidInputError);
-
+TEST(Orientation, PatchSizesAreChecked) {
   const test::SampledShape s = test::sample(test::cube(), 500, 0.0, 1);
   const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
   Points N = pca_normals(s.cloud.P, nbr.nb);
   Points short_N = N.topRows(10);
   EXPECT_THROW(orient_normals_patches(s.cloud.P, nbr.nb, short_N), InvalidInputError);
-  p = PatchOrientationParams();
-  p.patch_angle_deg = 5;
-  EXPECT_THROW(orient_normals_patches(s.cloud.P, nbr.nb, N, p), InvalidInputError);
 }
 
 }  // namespace

@@ -9,6 +9,8 @@
 #include "tests/pipeline/analytic_shapes.h"
 
 #include <Eigen/Dense>
+#include "pipeline/lbfgs_minimize.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -212,14 +214,9 @@ TEST(NormalRegularization, PlanePickTakesTheFaceThePointLiesOn) {
   p.pick = TargetPick::Plane;
   EXPECT_NEAR((regularize_normals(P, N, nb, zone, p).N.row(0) - Eigen::RowVector3d(0, 0, 1)).norm(), 0.0, 1e-12);
   EXPECT_EQ(NormalRegularizationParams().pick, TargetPick::Plane);  // the default
-  // A target holding fewer than plane_min_fraction of the eligible neighbours is no candidate:
-  // A's 4 of 11 are under 0.4, so B's normal comes back.
-  p.plane_min_fraction = 0.4;
-  EXPECT_NEAR((regularize_normals(P, N, nb, zone, p).N.row(0) - Eigen::RowVector3d(1, 0, 0)).norm(), 0.0, 1e-12);
-  for (double bad : {-0.1, 1.0, std::nan("")}) {
-    p.plane_min_fraction = bad;
-    EXPECT_THROW(regularize_normals(P, N, nb, zone, p), InvalidInputError) << bad;
-  }
+  // (A target holding fewer than kPlaneMinFraction = 0.15 of the eligible neighbours is no
+  // candidate; A's 4 of 11 are above it.)
+  EXPECT_GT(4.0 / 11.0, kPlaneMinFraction);
 }
 
 // Median and largest angle (degrees) between the rows `idx` of A and B.
@@ -270,7 +267,7 @@ TEST(NormalRegularization, CurvedTargetsFollowACylinderWall) {
   off.curvature_f = 0;
   const NormalRegularizationParams on;
   EXPECT_EQ(on.curvature_f, 100.0);  // the defaults
-  EXPECT_EQ(on.curvature_radius, 2.5);
+  EXPECT_EQ(kCurvatureRadius, 2.5);
   const Points Noff = regularize_normals(P, N, nbr.nb, zone, off, nbr.r).N;
   const Points Non = regularize_normals(P, N, nbr.nb, zone, on, nbr.r).N;
   const auto wall_off = median_max_angle(Noff, G, wall), wall_on = median_max_angle(Non, G, wall);
@@ -303,13 +300,7 @@ TEST(NormalRegularization, CurvedTargetsFollowACylinderWall) {
     NormalRegularizationParams p;
     p.curvature_f = bad;
     EXPECT_THROW(regularize_normals(P, N, nbr.nb, zone, p, nbr.r), InvalidInputError) << bad;
-    p = NormalRegularizationParams();
-    p.curvature_radius = bad;
-    EXPECT_THROW(regularize_normals(P, N, nbr.nb, zone, p, nbr.r), InvalidInputError) << bad;
   }
-  NormalRegularizationParams p;
-  p.curvature_angle_deg = 90;
-  EXPECT_THROW(regularize_normals(P, N, nbr.nb, zone, p, nbr.r), InvalidInputError);
 }
 
 TEST(RefinePoints, GradientMatchesFiniteDifferences) {
@@ -359,100 +350,29 @@ TEST(RefinePoints, FlattensNoisyPlanesWithExactNormalsAndKeepsFixedPointsInPlace
   EXPECT_THROW(p.validate(), InvalidInputError);
 }
 
-// Gauss-Newton on eq:refinement against the analytic objective/gradient of RefineObjective and
-// against L-BFGS run to convergence (the brute-force reference).
-TEST(RefinePoints, GaussNewtonReachesTheLbfgsMinimumAndAStationaryPoint) {
+// Step 4's 30 L-BFGS iterations (kRefineIterations) against the same solver run to convergence
+// (the brute-force reference): within 1% of its minimum on a noisy cube with exact normals and
+// every third point fixed (no rigid null space), and never above the start.
+TEST(RefinePoints, ThirtyIterationsComeWithinOnePercentOfTheMinimum) {
   const test::SampledShape s = test::sample(test::cube(), 1500, 0.004, 21);
   const NeighbourhoodResult nbr = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
   const auto n = static_cast<std::size_t>(s.cloud.P.rows());
-  // Exact normals, every third point fixed (so no rigid null space).
   std::vector<std::uint8_t> active(n, 1);
   for (std::size_t i = 0; i < n; i += 3) active[i] = 0;
-  RefineObjective obj(s.cloud.P, s.cloud.N, nbr.nb, nbr.delta, 30.0, active);
   RefinePointsParams p;
-  p.gauss_newton_iterations = 30;
-  p.relative_tolerance = 1e-12;
-  p.cg_tolerance = 1e-10;
-  p.cg_iterations = 2000;
+  p.scope = RefineScope::EdgeZone;  // exactly the `active` points are variables
+  const RefinePointsResult r = refine_points(s.cloud.P, s.cloud.N, nbr.nb, nbr.delta, active, p);
+  RefineObjective obj(s.cloud.P, s.cloud.N, nbr.nb, nbr.delta, p.angle_deg, active);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
-  Points Nout;
-  const GaussNewtonOutcome go = gauss_newton_refine(s.cloud.P, s.cloud.N, nbr.nb, nbr.delta, obj.kept(), active, {},
-                                                    p, x, Nout);
-  EXPECT_EQ(Nout, s.cloud.N);  // no free normals
-  Eigen::VectorXd g0, g;
-  const double f0 = obj(Eigen::VectorXd::Zero(x.size()), &g0);
-  const double f = obj(x, &g);
-  EXPECT_NEAR(go.objective_initial, f0, 1e-12 * f0);
-  EXPECT_NEAR(go.objective_final, f, 1e-12 * f0);
-  EXPECT_LT(f, 0.5 * f0);
+  const double f0 = obj(x, nullptr);
+  const detail::LbfgsOutcome best = detail::lbfgs_minimize(obj, x, f0, 3000, "test");
+  std::printf("eq:refinement: start %.4e, 30 iterations %.4e, 3000 iterations %.4e\n", f0, r.objective_final,
+              best.objective_final);
+  EXPECT_NEAR(r.objective_initial, f0, 1e-12 * f0);
+  EXPECT_LT(r.objective_final, 0.5 * f0);
+  EXPECT_LE(r.objective_final, 1.01 * best.objective_final);
   for (std::size_t i = 0; i < n; ++i)
-    if (!active[i]) {
-      ASSERT_EQ(x(static_cast<Eigen::Index>(i)), 0.0);
-    }
-  EXPECT_LT(g.cwiseAbs().maxCoeff(), 1e-6 * g0.cwiseAbs().maxCoeff());
-  // L-BFGS with a large budget ends no lower (up to 0.1%).
-  RefinePointsParams lp;
-  lp.solver = RefineSolver::Lbfgs;
-  lp.scope = RefineScope::EdgeZone;
-  lp.max_iterations = 3000;
-  lp.relative_tolerance = 0;
-  std::vector<std::uint8_t> zone = active;  // EdgeZone scope: exactly these are variables
-  const RefinePointsResult lr = refine_points(s.cloud.P, s.cloud.N, nbr.nb, nbr.delta, zone, lp);
-  EXPECT_NEAR(lr.objective_initial, f0, 1e-12 * f0);
-  EXPECT_LE(f, lr.objective_final * 1.001);
-}
-
-// A bump on a plane with the tilted normals of the bump: with the normals fixed the minimum of
-// eq:refinement stays curved; with free normals Gauss-Newton flattens it (zero residual).
-TEST(RefinePoints, GaussNewtonWithFreeNormalsFlattensABump) {
-  std::vector<Eigen::Vector3d> pts, nrm;
-  const double h = 0.01, w = 0.08;
-  for (int a = 0; a <= 40; ++a)
-    for (int b = 0; b <= 40; ++b) {
-      const double x = 0.025 * a + 0.004 * (b % 3), y = 0.025 * b;
-      const double dx = x - 0.5, dy = y - 0.5, e = h * std::exp(-(dx * dx + dy * dy) / (w * w));
-      pts.emplace_back(x, y, e);
-      nrm.push_back(Eigen::Vector3d(2 * dx / (w * w) * e, 2 * dy / (w * w) * e, 1.0).normalized());
-    }
-  Points P(static_cast<Eigen::Index>(pts.size()), 3), N(P.rows(), 3);
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    P.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
-    N.row(static_cast<Eigen::Index>(i)) = nrm[i].transpose();
-  }
-  const NeighbourhoodResult nbr = build_neighbourhoods(P, NeighbourhoodParams());
-  std::vector<std::uint8_t> active(pts.size(), 0), zone(pts.size(), 0);
-  for (std::size_t i = 0; i < pts.size(); ++i) active[i] = (pts[i].head<2>() - Eigen::Vector2d(0.5, 0.5)).norm() < 0.3;
-  RefineObjective obj(P, N, nbr.nb, nbr.delta, 30.0, active);
-  RefinePointsParams p;
-  p.gauss_newton_iterations = 30;
-  p.relative_tolerance = 1e-14;
-  p.cg_tolerance = 1e-10;
-  p.cg_iterations = 3000;
-  double worst_fixed = 0, worst_free = 0, worst_normal = 0;
-  for (int free = 0; free < 2; ++free) {
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(P.rows());
-    Points Nout;
-    const std::vector<std::uint8_t> fn = free ? active : std::vector<std::uint8_t>();
-    const GaussNewtonOutcome go = gauss_newton_refine(P, N, nbr.nb, nbr.delta, obj.kept(), active, fn, p, x, Nout);
-    EXPECT_LT(go.objective_final, go.objective_initial);
-    for (Eigen::Index i = 0; i < P.rows(); ++i) {
-      const double z = P(i, 2) + nbr.delta * x(i) * N(i, 2);
-      (free ? worst_free : worst_fixed) = std::max(free ? worst_free : worst_fixed, std::abs(z));
-      if (free) worst_normal = std::max(worst_normal, 1.0 - Nout(i, 2));
-    }
-  }
-  EXPECT_GT(worst_fixed, 0.3 * h);  // tilted normals keep the bump
-  EXPECT_LT(worst_free, 0.01 * h);  // free normals flatten it
-  EXPECT_LT(worst_normal, 1e-4);
-  p.rings = 0;
-  EXPECT_THROW(p.validate(), InvalidInputError);
-  p = RefinePointsParams();
-  p.cg_tolerance = 1;
-  EXPECT_THROW(p.validate(), InvalidInputError);
-  std::vector<std::uint8_t> wrong(3, 1);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(P.rows());
-  Points Nout;
-  EXPECT_THROW(gauss_newton_refine(P, N, nbr.nb, nbr.delta, obj.kept(), wrong, {}, p, x, Nout), InvalidInputError);
+    if (!active[i]) ASSERT_EQ(r.P.row(static_cast<Eigen::Index>(i)), s.cloud.P.row(static_cast<Eigen::Index>(i)));
 }
 
 TEST(PerturbNormals, FlipFractionAndTauBound) {
