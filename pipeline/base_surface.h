@@ -24,7 +24,7 @@ struct BaseSurfaceParams {
   /// Implementation (paper: screened Poisson).
   PoissonBackend backend = PoissonBackend::Open3DScreened;
   /// Open3D: maximum octree depth (grid resolution 2^depth over the scaled bounding cube); 0 =
-  /// automatic (our deviation, the default since rfeps-consolidation-11; the paper gives no
+  /// automatic (our deviation, the default since commit 16229d4b, after rfeps-consolidation-11; the paper gives no
   /// depth). Depth 6 was chosen by measurement (50K points, 2 cores, median of 3): SPR takes 1.0 s
   /// at depth 6, 2.9 s at 7, 6.2 s at 8 (Open3D 0.16, mostly serial); the final mesh (whose
   /// vertices are the input points) is identical in quality on the clean cube/block/L-bracket at

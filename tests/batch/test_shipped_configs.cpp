@@ -62,7 +62,7 @@ TEST(ShippedConfigs, ExperimentsParseAndExpand) {
   ASSERT_EQ(rvd.methods.size(), 2u);
   EXPECT_EQ(expand_cases(smoke, rvd).size(), 2u * 4u * 2u);
   const Experiment depth = load_experiment(kConfigs + "experiments/spr_depth.json");
-  EXPECT_EQ(expand_cases(smoke, depth).size(), 2u * 2u * 3u);  // default + depth 7 + depth 8
+  EXPECT_EQ(expand_cases(smoke, depth).size(), 2u * 2u * 4u);  // automatic + depth 6, 7, 8
 
   const Experiment parity = load_experiment(kConfigs + "experiments/orientation_parity.json");
   ASSERT_EQ(parity.parameter_sets.size(), 3u);  // the implicit default set first
