@@ -123,7 +123,7 @@ struct GapFixture {
   }
 };
 
-// Junction ends (EdgePointsParams::fill_junction_lateral) at a cube corner: the faces z = 0,
+// Gap filling at a cube corner: the faces z = 0,
 // y = 0 and x = 0 grid-sampled (spacing h) in the positive octant, the x-axis edge 40 h long.
 TEST(EdgePoints, GapFillingInsertsPointsOnTheLineOnlyWhereTheSurfaceIs) {
   EdgePointsParams p;
