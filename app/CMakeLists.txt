@@ -10,6 +10,7 @@ add_executable(rfeps
   batch_executor.cpp
   pipeline_run.cpp
   cmd_run.cpp
+  cmd_render.cpp
   gate.cpp
 )
-target_link_libraries(rfeps PRIVATE rfeps::batch rfeps::baselines_registry rfeps::eval rfeps::config rfeps::pipeline rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(rfeps PRIVATE rfeps::render rfeps::batch rfeps::baselines_registry rfeps::eval rfeps::config rfeps::pipeline rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -13,6 +13,8 @@
 #include "gt/features.h"
 #include "gt/sampling.h"
 #include "gt/shapes.h"
+#include "render/image.h"
+#include "render/preview.h"
 
 #include <nlohmann/json.hpp>
 
@@ -79,6 +81,7 @@ Command add_run_command(CLI::App& app) {
     std::size_t n = 50000;
     double noise = 0.0;
     std::uint64_t seed = 1;
+    bool no_preview = false;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -93,6 +96,8 @@ Command add_run_command(CLI::App& app) {
   sub->add_option("--seed", o->seed, "With --shape: sampling and noise seed")->capture_default_str();
   sub->add_option("--config", o->config, "Pipeline config JSON (configs/paper_defaults.json has every key)");
   sub->add_option("--out", o->out, "Output folder")->required();
+  sub->add_flag("--no-preview", o->no_preview,
+                "Do not write preview.png (input, consolidated points, mesh with feature lines, error map)");
   return {sub, [o] {
             namespace fs = std::filesystem;
             if (o->in.empty() && o->shape.empty()) throw InvalidInputError("run: give --in CLOUD or --shape NAME");
@@ -145,11 +150,19 @@ Command add_run_command(CLI::App& app) {
                 report["gate"] = gate_verdict(report, reference);
               report["input"] = source;
               report["config"] = config::pipeline_config_to_json(cfg);
+              if (!o->no_preview) {
+                const fs::path dir(o->out);
+                render::write_png((dir / "preview.png").string(),
+                                  render::preview_sheet(input, read_point_cloud((dir / "consolidated.ply").string()),
+                                                        read_mesh((dir / "mesh.ply").string()),
+                                                        read_feature_curves((dir / "feature_lines.obj").string()),
+                                                        gt.mesh ? &gt_mesh : nullptr));
+              }
               write_text_atomic((fs::path(o->out) / "report.json").string(), report.dump(2) + "\n");
               print_summary(report, o->out);
             } catch (...) {
               for (const char* f : {"report.json", "gt.ply", "gt_features.obj", "input.ply", "consolidated.ply",
-                                    "mesh.ply", "feature_lines.obj"})
+                                    "mesh.ply", "feature_lines.obj", "preview.png"})
                 fs::remove(fs::path(o->out) / f, ec);
               if (!existed) fs::remove(o->out, ec);  // only when empty
               throw;

@@ -24,5 +24,6 @@ Command add_batch_command(CLI::App& app);
 Command add_report_command(CLI::App& app);
 Command add_reconstruct_command(CLI::App& app);
 Command add_run_command(CLI::App& app);
+Command add_render_command(CLI::App& app);
 
 }  // namespace rfeps::app

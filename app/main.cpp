@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
       rfeps::app::add_consolidate_command(app),
       rfeps::app::add_reconstruct_command(app),
       rfeps::app::add_run_command(app),
+      rfeps::app::add_render_command(app),
       rfeps::app::add_eval_command(app),
       rfeps::app::add_batch_command(app),
       rfeps::app::add_report_command(app),

@@ -20,6 +20,8 @@ PACKAGES=(
   libyaml-cpp-dev      # ABC feature files (.yml) in the ground truth
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # benchmarks
+  libstb-dev           # PNG writing (stb_image_write) and text (stb_truetype) of rfeps render
+  fonts-dejavu-core    # the font of the renders' labels
   python3 python3-matplotlib # bench table and plot script
 )
 

@@ -25,9 +25,12 @@ if "$rfeps" run --in five.ply --out fresh 2> /dev/null; then fail "five points a
 
 # A good run writes everything.
 "$rfeps" run --shape cube --n 3000 --noise 0 --seed 1 --out ok > /dev/null
-for f in report.json gt.ply gt_features.obj input.ply consolidated.ply mesh.ply feature_lines.obj; do
+for f in report.json gt.ply gt_features.obj input.ply consolidated.ply mesh.ply feature_lines.obj preview.png; do
   [ -s "ok/$f" ] || fail "missing ok/$f"
 done
+[ "$(od -An -tx1 -j1 -N3 ok/preview.png | tr -d ' ')" = "504e47" ] || fail "preview.png is not a PNG"
+"$rfeps" run --shape cube --n 3000 --noise 0 --seed 1 --no-preview --out nopreview > /dev/null
+[ ! -e nopreview/preview.png ] || fail "--no-preview wrote preview.png"
 # With a ground truth the report has the failure gate's verdict against none+gd on the same
 # input, and the stage figures; the summary prints the verdict.
 "$rfeps" run --shape cube --n 3000 --noise 0 --seed 1 --out gated > out.txt
