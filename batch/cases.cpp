@@ -51,6 +51,7 @@ std::vector<Case> expand_cases(const Manifest& manifest, const Experiment& x) {
               c.method = x.methods[ik];
               c.config = merge_patch(merge_patch(base, x.parameter_sets[ip].patch), robustness[ir].patch);
               c.config["evaluation"] = x.evaluation;
+              c.render = x.render;
               c.order = {{"model", im},         {"noise", in},      {"seed", is},
                          {"parameter_set", ip}, {"robustness", ir}, {"method", ik}};
               c.id = c.model.name + "/" + noise_label(c.noise) + "/seed" + std::to_string(c.seed) + "/" +

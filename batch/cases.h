@@ -33,6 +33,7 @@ struct Case {
   std::string robustness;     ///< "" when the experiment has none, else "none", "flip=0.05", ...
   Method method;
   nlohmann::json config;      ///< resolved pipeline config: consolidation, reconstruction, evaluation
+  bool render = true;         ///< write preview.png (Experiment::render; not hashed)
   nlohmann::json order;       ///< index along each axis (model, noise, seed, parameter_set,
                               ///< robustness, method): lets reports keep the experiment's order
 

@@ -158,7 +158,7 @@ Experiment parse_experiment(const json& doc, const std::string& source) {
   const JsonPath root(source);
   require_object(doc, root,
                  {"name", "description", "n_points", "noise_levels", "seeds", "base_config",
-                  "parameter_sets", "methods", "robustness", "evaluation"});
+                  "parameter_sets", "methods", "robustness", "evaluation", "render"});
   Experiment x;
   x.source = source;
   x.name = doc.contains("name") ? get_nonempty_string(doc["name"], root / "name")
@@ -221,6 +221,10 @@ Experiment parse_experiment(const json& doc, const std::string& source) {
   if (doc.contains("evaluation")) {
     require_object(doc["evaluation"], root / "evaluation");
     x.evaluation = doc["evaluation"];
+  }
+  if (doc.contains("render")) {
+    if (!doc["render"].is_boolean()) (root / "render").fail("must be true or false, got " + doc["render"].dump());
+    x.render = doc["render"].get<bool>();
   }
   return x;
 }

@@ -45,11 +45,14 @@ struct Experiment {
   std::vector<Variant> robustness;      ///< empty, or [0] is "none" (empty patch)
   std::vector<Method> methods{Method{}};
   nlohmann::json evaluation = nlohmann::json::object();  ///< passed through as config "evaluation"
+  /// Each case writes preview.png (render/preview.h); key "render": false turns it off. Not part
+  /// of the case hashes (it changes no figure).
+  bool render = true;
 };
 
 /// Parses an experiment document; `source` names it in errors.
 /// Keys: name, description, n_points, noise_levels, seeds, base_config, parameter_sets, methods,
-/// robustness, evaluation. A parameter set / robustness option is
+/// robustness, evaluation, render. A parameter set / robustness option is
 /// `{"name": N, "config": PATCH}`, `{"name": N, "set": {"xi": 0.01, "consolidation.radius": 3}}`
 /// (short names from parameter_paths.h or dotted paths), or a sweep
 /// `{"name": "xi", "sweep": {"param": "xi" | "path": "consolidation.denoise.xi", "values": [...]}}`

@@ -90,6 +90,31 @@ TEST_F(Executor, BuiltinShapeSamplesWithTheSeedsOfRfepsSample) {
   EXPECT_EQ(ex.version_of(c), kExecutorVersion);
 }
 
+// Every case draws its preview sheet unless the experiment says "render": false; the key does not
+// change the case's hash.
+TEST_F(Executor, CasesWritePreviewsUnlessTheExperimentTurnsThemOff) {
+  const std::string manifest = R"({"models": [{"name": "cube", "shape": "cube"}]})";
+  const auto on = cases(manifest, R"({"n_points": 2000, "noise_levels": [0]})");
+  const auto off = cases(manifest, R"({"n_points": 2000, "noise_levels": [0], "render": false})");
+  ASSERT_EQ(on.size(), 1u);
+  ASSERT_EQ(off.size(), 1u);
+  EXPECT_EQ(on[0].hash, off[0].hash);
+  EXPECT_TRUE(on[0].render);
+  EXPECT_FALSE(off[0].render);
+  const json r = execute_case(on[0], path("case"));
+  EXPECT_EQ(r.value("preview", ""), "preview.png");
+  EXPECT_FALSE(r.contains("preview_error"));
+  std::ifstream png(path("case/preview.png"), std::ios::binary);
+  char sig[4] = {};
+  png.read(sig, 4);
+  EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+  fs::create_directories(path("case_off"));
+  const json r_off = execute_case(off[0], path("case_off"));
+  EXPECT_FALSE(r_off.contains("preview"));
+  EXPECT_FALSE(fs::exists(path("case_off/preview.png")));
+  EXPECT_THROW(cases(manifest, R"({"render": "yes"})"), InvalidInputError);
+}
+
 TEST_F(Executor, MeshFileWithAbcFeaturesOrDihedralFallback) {
   write_mesh(path("cube.off"), gt::make_shape("cube").mesh);
   write("cube_edges.yml", "curves:\n- sharp: true\n  vert_indices: [0, 1]\n- sharp: false\n  vert_indices: [1, 2]\n");
