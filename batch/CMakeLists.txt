@@ -7,6 +7,7 @@ add_library(rfeps_batch
   cases.cpp
   runner.cpp
   report.cpp
+  report_html.cpp
   report_util.cpp
   report_failures.cpp
   report_sections.cpp

@@ -1,4 +1,5 @@
 #include "batch/report.h"
+#include "batch/report_html.h"
 
 #include "batch/report_detail.h"
 #include "batch/json_check.h"
@@ -453,7 +454,7 @@ Report build_report(const std::vector<json>& records, const std::vector<std::str
   return {summary, md.str()};
 }
 
-Report write_report(const std::vector<std::string>& dirs, const std::string& out_dir) {
+Report write_report(const std::vector<std::string>& dirs, const std::string& out_dir, bool html) {
   std::vector<std::string> unreadable;
   const std::vector<json> records = collect_case_records(dirs, unreadable);
   Report rep = build_report(records, dirs, unreadable);
@@ -461,6 +462,26 @@ Report write_report(const std::vector<std::string>& dirs, const std::string& out
   fs::create_directories(out_dir, ec);
   write_text_atomic((fs::path(out_dir) / "summary.json").string(), rep.summary.dump(2) + "\n");
   write_text_atomic((fs::path(out_dir) / "summary.md").string(), rep.markdown);
+  if (html) {
+    std::vector<HtmlCase> cases;
+    std::set<std::string> seen;
+    for (const json& r : records) {
+      const std::string id = r.value("id", std::string());
+      if (!seen.insert(id).second) continue;  // a duplicate id: the report lists it; the gallery once
+      HtmlCase hc{r, "", false};
+      for (const std::string& d : dirs) {
+        const fs::path folder = fs::path(d) / id;
+        if (!id.empty() && fs::exists(folder / "case.json", ec)) {
+          hc.folder = fs::relative(folder, out_dir, ec).generic_string();
+          if (ec) hc.folder = fs::absolute(folder).generic_string();
+          hc.has_preview = fs::exists(folder / "preview.png", ec);
+          break;
+        }
+      }
+      cases.push_back(std::move(hc));
+    }
+    write_text_atomic((fs::path(out_dir) / "report.html").string(), report_html(rep.markdown, cases));
+  }
   return rep;
 }
 

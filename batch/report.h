@@ -50,7 +50,8 @@ Report build_report(const std::vector<nlohmann::json>& records, const std::vecto
                     const std::vector<std::string>& unreadable = {});
 
 /// collect_case_records + build_report, then writes `<out_dir>/summary.json` and
-/// `<out_dir>/summary.md` atomically. Returns the report.
-Report write_report(const std::vector<std::string>& dirs, const std::string& out_dir);
+/// `<out_dir>/summary.md` atomically; with `html`, also `<out_dir>/report.html` (report_html.h),
+/// whose links to the case folders are relative to out_dir. Returns the report.
+Report write_report(const std::vector<std::string>& dirs, const std::string& out_dir, bool html = false);
 
 }  // namespace rfeps::batch

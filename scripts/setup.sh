@@ -23,6 +23,7 @@ PACKAGES=(
   libstb-dev           # PNG writing (stb_image_write) and text (stb_truetype) of rfeps render
   fonts-dejavu-core    # the font of the renders' labels
   python3 python3-matplotlib # bench table and plot script
+  chromium             # the browser test of rfeps report --html (label browser)
 )
 
 SUDO=""
