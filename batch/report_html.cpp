@@ -368,7 +368,11 @@ code{background:#f4f4f4;padding:0 2px}
     var imgs=Array.prototype.slice.call(document.images);
     var r={images:imgs.length,loaded:imgs.filter(function(i){return i.complete&&i.naturalWidth>0;}).length,
            tables:document.querySelectorAll('table.summary').length,plots:document.querySelectorAll('svg.plot').length,
-           cards:cards.length,filters:[]};
+           cards:cards.length,filters:[],table_rows:{}};
+    Array.prototype.slice.call(document.querySelectorAll('table.summary')).forEach(function(t){
+      var h=t.previousElementSibling; while(h&&!/^H[1-6]$/.test(h.tagName)) h=h.previousElementSibling;
+      var key=h?h.textContent:'';
+      if(!(key in r.table_rows)) r.table_rows[key]=t.rows.length-1;});
     var ms=sel('f-model'); 
     for(var i=1;i<ms.options.length;i++){ms.value=ms.options[i].value;ms.dispatchEvent(new Event('change'));
       r.filters.push({model:ms.value,shown:visible(),expected:cards.filter(function(c){return c.dataset.model===ms.value;}).length});}

@@ -34,6 +34,11 @@ assert len(r["filters"]) >= 2, r
 for f in r["filters"]:
     assert f["shown"] == f["expected"] and 0 < f["shown"] < r["cards"], f
 assert r["all_shown"] == r["cards"], r
+# The reconstruction table has the ceiling row and one row per method and noise level.
+summary = json.load(open(sys.argv[2] + "/summary.json"))
+rows = [v for k, v in r["table_rows"].items() if k.startswith("Reconstruction (CD")]
+expected = 1 + len(summary["noise_levels"]) * len({c.split("/")[-1] for c in map(lambda p: json.load(open(p))["id"], cases)})
+assert rows == [expected], (r["table_rows"], expected)
 PY
 if [ -n "$shot" ]; then
   "$browser" "${flags[@]}" --window-size=1280,2200 --screenshot="$shot" "file://$work/sweep/report.html" 2>> "$work/chromium.log"
