@@ -15,7 +15,7 @@ rm -rf "$work"; mkdir -p "$work"
     --out "$work/sweep" --jobs 2 > "$work/batch.log"
 "$rfeps" report "$work/sweep" --html > /dev/null
 [ -s "$work/sweep/report.html" ] || fail "no report.html"
-flags=(--headless --no-sandbox --disable-gpu --hide-scrollbars --virtual-time-budget=10000)
+flags=(--headless --no-sandbox --disable-gpu --disable-dev-shm-usage --hide-scrollbars --virtual-time-budget=10000)
 "$browser" "${flags[@]}" --dump-dom "file://$work/sweep/report.html#selftest" > "$work/dom.html" 2> "$work/chromium.log" \
     || fail "chromium failed: $(tail -3 "$work/chromium.log")"
 python3 - "$work/dom.html" "$work/sweep" <<'PY' || fail "the rendered report is not what it should be"
