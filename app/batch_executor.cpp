@@ -8,7 +8,6 @@
 #include "gt/features.h"
 #include "gt/sampling.h"
 #include "gt/shapes.h"
-#include "render/image.h"
 #include "render/preview.h"
 
 #include <filesystem>
@@ -111,14 +110,7 @@ json execute_case(const batch::Case& c, const std::string& case_dir, Consolidati
   if (c.render) {
     // A picture that cannot be drawn does not fail the case: its figures stand; the reason is kept.
     try {
-      const fs::path dir(case_dir);
-      // Methods other than rpd/rvd draw no feature lines.
-      const fs::path lines = dir / "feature_lines.obj";
-      const FeatureCurves features = fs::exists(lines) ? read_feature_curves(lines.string()) : FeatureCurves{};
-      render::write_png((dir / "preview.png").string(),
-                        render::preview_sheet(in.cloud, read_point_cloud((dir / "consolidated.ply").string()),
-                                              read_mesh((dir / "mesh.ply").string()), features,
-                                              in.has_ground_truth ? &in.gt_mesh : nullptr));
+      render::write_preview(case_dir, in.cloud, in.has_ground_truth ? &in.gt_mesh : nullptr);
       r["preview"] = "preview.png";
     } catch (const std::exception& e) {
       r["preview_error"] = e.what();

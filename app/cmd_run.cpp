@@ -13,7 +13,6 @@
 #include "gt/features.h"
 #include "gt/sampling.h"
 #include "gt/shapes.h"
-#include "render/image.h"
 #include "render/preview.h"
 
 #include <nlohmann/json.hpp>
@@ -150,14 +149,7 @@ Command add_run_command(CLI::App& app) {
                 report["gate"] = gate_verdict(report, reference);
               report["input"] = source;
               report["config"] = config::pipeline_config_to_json(cfg);
-              if (!o->no_preview) {
-                const fs::path dir(o->out);
-                render::write_png((dir / "preview.png").string(),
-                                  render::preview_sheet(input, read_point_cloud((dir / "consolidated.ply").string()),
-                                                        read_mesh((dir / "mesh.ply").string()),
-                                                        read_feature_curves((dir / "feature_lines.obj").string()),
-                                                        gt.mesh ? &gt_mesh : nullptr));
-              }
+              if (!o->no_preview) render::write_preview(o->out, input, gt.mesh ? &gt_mesh : nullptr);
               write_text_atomic((fs::path(o->out) / "report.json").string(), report.dump(2) + "\n");
               print_summary(report, o->out);
             } catch (...) {

@@ -1,6 +1,9 @@
 #include "render/preview.h"
 
+#include "core/io.h"
 #include "render/render.h"
+
+#include <filesystem>
 
 
 namespace rfeps::render {
@@ -24,6 +27,14 @@ Image preview_sheet(const PointCloud& input, const PointCloud& consolidated, con
     draw_colour_bar(tiles.back(), err.min, err.max, "distance / GT diagonal", err.clipped);
   }
   return sheet(tiles, 2, style.background);
+}
+
+void write_preview(const std::string& dir, const PointCloud& input, const TriangleMesh* gt) {
+  const std::filesystem::path d(dir), lines = d / "feature_lines.obj";
+  const FeatureCurves features = std::filesystem::exists(lines) ? read_feature_curves(lines.string()) : FeatureCurves{};
+  write_png((d / "preview.png").string(),
+            preview_sheet(input, read_point_cloud((d / "consolidated.ply").string()),
+                          read_mesh((d / "mesh.ply").string()), features, gt));
 }
 
 }  // namespace rfeps::render

@@ -1,6 +1,7 @@
 #include "render/render.h"
 
 #include "core/errors.h"
+#include "core/normalize.h"
 #include "eval/closest_point.h"
 #include "render/raycast.h"
 
@@ -34,7 +35,8 @@ std::string view_name(View v) {
 Framing framing_of(const Points& X) {
   if (X.rows() == 0) throw InvalidInputError("framing: no points");
   if (!X.allFinite()) throw InvalidInputError("framing: points are not finite");
-  const Eigen::Vector3d lo = X.colwise().minCoeff().transpose(), hi = X.colwise().maxCoeff().transpose();
+  Eigen::Vector3d lo, hi;
+  bounding_box(X, lo, hi);
   Framing f;
   f.center = 0.5 * (lo + hi);
   f.radius = 0.5 * (hi - lo).norm();
@@ -216,7 +218,7 @@ Image render_points(const PointCloud& cloud, const Camera& camera, PointColour c
       }
     }
     if (colour == PointColour::Label) c = label_colour(cloud.labels[i]);
-    disc(img, &zbuf, q.x(), q.y(), q.z(), radius_px, scale(c, shade), depth_tolerance(camera) * 0.0, true);
+    disc(img, &zbuf, q.x(), q.y(), q.z(), radius_px, scale(c, shade), 0.0, true);  // nearest splat wins
   }
   return img;
 }
@@ -225,7 +227,7 @@ VertexColours error_values(const TriangleMesh& mesh, const TriangleMesh& gt, dou
   mesh.validate("render: mesh");
   if (!(top >= 0) || !std::isfinite(top)) throw InvalidInputError("render: the error map's top must be >= 0");
   const eval::ClosestPointIndex index(gt, "render: ground truth");
-  const double diag = (gt.V.colwise().maxCoeff() - gt.V.colwise().minCoeff()).norm();
+  const double diag = bounding_box_diagonal(gt.V);
   VertexColours v;
   v.value = index.distances(mesh.V);
   for (double& d : v.value) d /= diag > 0 ? diag : 1.0;
