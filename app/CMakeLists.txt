@@ -11,6 +11,7 @@ add_executable(rfeps
   pipeline_run.cpp
   cmd_run.cpp
   cmd_render.cpp
+  cmd_slurm.cpp
   gate.cpp
 )
 target_link_libraries(rfeps PRIVATE rfeps::render rfeps::batch rfeps::baselines_registry rfeps::eval rfeps::config rfeps::pipeline rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -11,6 +11,7 @@
 #include "render/preview.h"
 
 #include <filesystem>
+#include <map>
 
 namespace rfeps::app {
 
@@ -128,6 +129,25 @@ std::string case_executor_version(const batch::Case& c) {
   return v;
 }
 
+batch::CaseCost estimate_case_cost(const batch::Case& c) {
+  double points = static_cast<double>(c.n_points);
+  if (c.model.kind == batch::ModelSpec::Kind::Cloud) {
+    std::error_code ec;
+    const auto bytes = fs::file_size(c.model.path, ec);
+    points = ec ? points : static_cast<double>(bytes) / 24.0;
+  }
+  const double scale = points / 50000.0;
+  const auto per_50k = [](const std::string& name, const std::map<std::string, double>& table, double other) {
+    const auto it = table.find(name);
+    return it == table.end() ? other : it->second;
+  };
+  static const std::map<std::string, double> consolidation = {{"rfeps", 4.6}, {"rimls", 3.9}, {"ear", 34.0}, {"none", 0.1}};
+  static const std::map<std::string, double> reconstruction = {
+      {"rpd", 8.2}, {"gd", 7.0}, {"rimls", 7.6}, {"spr", 3.5}, {"rvd", 3.5}};
+  return {scale * per_50k(c.method.consolidation, consolidation, 10.0),
+          scale * per_50k(c.method.reconstruction, reconstruction, 10.0)};
+}
+
 batch::Executor make_case_executor(std::shared_ptr<ConsolidationMemo> memo) {
   if (!memo) memo = std::make_shared<ConsolidationMemo>();
   batch::Executor ex;
@@ -135,6 +155,7 @@ batch::Executor make_case_executor(std::shared_ptr<ConsolidationMemo> memo) {
   ex.case_version = case_executor_version;
   ex.run = [memo](const batch::Case& c, const std::string& dir) { return execute_case(c, dir, memo.get()); };
   ex.group_key = consolidation_key;
+  ex.cost = estimate_case_cost;
   return ex;
 }
 

@@ -111,10 +111,20 @@ std::string consolidation_key(const batch::Case& c);
 /// the consolidation itself). The numbers are the same as without the memo.
 nlohmann::json execute_case(const batch::Case& c, const std::string& case_dir, ConsolidationMemo* memo = nullptr);
 
+/// Estimated cost of a case for balancing shards (batch::shard_indices), in seconds on one core at
+/// the case's point count: `shared` = its consolidation (shared by the reconstructions of the same
+/// input), `own` = input, reconstruction and evaluation. Per 50K points, the medians of the
+/// measured case times of results/comparison_builtin_cgal4, robustness_dev and comparison_all32
+/// (2 cores): consolidation rfeps 4.6 s, rimls 3.9, ear 34, none 0.1; reconstruction with its
+/// evaluation rpd 8.2, gd 7.0, rimls 7.6, spr 3.5, rvd 3.5; other (external) methods 10. Linear in
+/// the points; a raw cloud's count is estimated from its file size (24 bytes a point).
+batch::CaseCost estimate_case_cost(const batch::Case& c);
+
 /// execute_case with kExecutorVersion, for batch::run_batch, with a consolidation memo (a new one
 /// when `memo` is null) and group_key = consolidation_key, so the cases of one consolidation run
 /// on one worker in sequence and the consolidation is computed once per run of a batch (a
-/// resumed batch recomputes it once for the cases of that key still to run).
+/// resumed batch recomputes it once for the cases of that key still to run), and cost =
+/// estimate_case_cost.
 batch::Executor make_case_executor(std::shared_ptr<ConsolidationMemo> memo = nullptr);
 
 /// Throws InvalidInputError unless `name` is a built-in shape (used to validate manifests).

@@ -68,7 +68,8 @@ Command add_batch_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
   sub->add_option("--shard", o->shard,
-                  "Run slice I of N (0-based): the cases at positions I, I+N, ... of the id-sorted list")
+                  "Run slice I of N (0-based): the N slices partition the cases, keep the cases of one "
+                  "consolidation together and are balanced by estimated cost (batch/runner.h, shard_indices)")
       ->capture_default_str();
   sub->add_option("--methods", o->methods,
                   "Run only these methods: ids such as rfeps+rpd, or consolidation methods such as rfeps "
@@ -86,13 +87,14 @@ Command add_batch_command(CLI::App& app) {
             opt.shard = batch::parse_shard(o->shard);
             opt.retry_failed = o->retry_failed;
             opt.omp_threads = o->omp_threads;
+            const batch::Executor executor = make_case_executor();
             if (o->dry_run) {
-              for (std::size_t k : batch::shard_indices(cases, opt.shard))
+              for (std::size_t k : batch::shard_indices(cases, opt.shard, executor.group_key, executor.cost))
                 std::cout << cases[k].id << ' ' << cases[k].hash << '\n';
               return;
             }
             if (::isatty(STDERR_FILENO)) opt.progress = draw_bar;
-            const batch::BatchResult r = batch::run_batch(cases, o->out, opt, make_case_executor());
+            const batch::BatchResult r = batch::run_batch(cases, o->out, opt, executor);
             // A small run record per shard: what ran, how long, with which build.
             const nlohmann::json run = {
                 {"manifest", o->manifest},        {"config", o->config},

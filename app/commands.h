@@ -25,5 +25,6 @@ Command add_report_command(CLI::App& app);
 Command add_reconstruct_command(CLI::App& app);
 Command add_run_command(CLI::App& app);
 Command add_render_command(CLI::App& app);
+Command add_slurm_command(CLI::App& app);
 
 }  // namespace rfeps::app

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
       rfeps::app::add_eval_command(app),
       rfeps::app::add_batch_command(app),
       rfeps::app::add_report_command(app),
+      rfeps::app::add_slurm_command(app),
   };
 
   try {

@@ -6,6 +6,7 @@ add_library(rfeps_batch
   experiment.cpp
   cases.cpp
   runner.cpp
+  slurm.cpp
   report.cpp
   report_html.cpp
   report_util.cpp

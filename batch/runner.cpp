@@ -44,15 +44,46 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
-std::vector<std::size_t> shard_indices(const std::vector<Case>& cases, Shard shard) {
+std::vector<std::size_t> shard_indices(const std::vector<Case>& cases, Shard shard,
+                                       const std::function<std::string(const Case&)>& group_key, const CostFn& cost) {
   if (shard.count == 0 || shard.index >= shard.count)
     throw InvalidInputError("shard " + std::to_string(shard.index) + "/" + std::to_string(shard.count) +
                             ": expected 0 <= index < count");
   std::vector<std::size_t> by_id(cases.size());
   std::iota(by_id.begin(), by_id.end(), std::size_t(0));
   std::sort(by_id.begin(), by_id.end(), [&](std::size_t x, std::size_t y) { return cases[x].id < cases[y].id; });
+  // Work units in the order of their first (smallest) id, each with its estimated cost.
+  const std::vector<std::vector<std::size_t>> units = group_work_units(cases, by_id, group_key);
+  std::vector<double> unit_cost(units.size(), 0.0);
+  for (std::size_t u = 0; u < units.size(); ++u) {
+    double shared = 0, own = 0;
+    for (const std::size_t k : units[u]) {
+      CaseCost c;
+      if (cost) {
+        try {
+          c = cost(cases[k]);
+        } catch (const std::exception&) {
+          c = CaseCost{};  // the case fails (or not) on its own when it runs
+        }
+      }
+      shared = std::max(shared, std::max(0.0, c.shared));
+      own += std::max(0.0, c.own);
+    }
+    unit_cost[u] = shared + own;
+  }
+  // Longest processing time first: the most expensive unit goes to the least loaded shard. A stable
+  // sort keeps equal costs in id order, so equal costs deal round robin.
+  std::vector<std::size_t> order(units.size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return unit_cost[a] > unit_cost[b]; });
+  std::vector<double> load(shard.count, 0.0);
   std::vector<std::size_t> out;
-  for (std::size_t k = shard.index; k < by_id.size(); k += shard.count) out.push_back(by_id[k]);
+  for (const std::size_t u : order) {
+    const std::size_t target =
+        static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());  // first minimum
+    load[target] += unit_cost[u];
+    if (target == shard.index) out.insert(out.end(), units[u].begin(), units[u].end());
+  }
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -178,7 +209,7 @@ BatchResult run_batch(const std::vector<Case>& cases, const std::string& out_dir
   options.validate();
   if (!executor.run) throw InvalidInputError("run_batch: no executor");
   const Stopwatch clock;
-  const std::vector<std::size_t> mine = shard_indices(cases, options.shard);
+  const std::vector<std::size_t> mine = shard_indices(cases, options.shard, executor.group_key, executor.cost);
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw IoError(out_dir + ": cannot create output folder: " + ec.message());

@@ -26,8 +26,8 @@ namespace rfeps::batch {
 /// Version of the case.json layout written by the runner.
 inline constexpr int kCaseSchemaVersion = 1;
 
-/// A deterministic slice of the cases: with the cases sorted by id, shard i of N takes positions
-/// i, i+N, i+2N, ... So N shards partition the cases exactly and are balanced to within one case.
+/// A deterministic slice of the cases (shard_indices): N shards partition the cases exactly, a work
+/// unit (Executor::group_key) never spans two shards, and the shards are balanced by estimated cost.
 struct Shard {
   std::size_t index = 0;  ///< 0-based, < count (a SLURM array or Kubernetes indexed-job index)
   std::size_t count = 1;
@@ -36,8 +36,26 @@ struct Shard {
 /// Parses "i/N" (0 <= i < N). Throws InvalidInputError naming the text otherwise.
 Shard parse_shard(const std::string& text);
 
-/// Positions (into `cases`, ascending) of the cases in `shard`.
-std::vector<std::size_t> shard_indices(const std::vector<Case>& cases, Shard shard);
+/// Estimated cost of a case, for balancing shards (any unit; only ratios matter). `shared` is the
+/// work it shares with the other cases of its work unit (e.g. the consolidation that every
+/// reconstruction method of the same input reuses): a unit costs the largest `shared` of its cases
+/// plus the sum of their `own`.
+struct CaseCost {
+  double shared = 0;
+  double own = 1;
+};
+using CostFn = std::function<CaseCost(const Case&)>;
+/// Positions (into `cases`, ascending) of the cases in `shard`. The cases, sorted by id, are grouped
+/// into work units by `group_key` (group_work_units; no function: one case per unit); the units
+/// are dealt to the shards by longest-processing-time-first: in order of decreasing estimated cost
+/// (`cost`; no function: 1 per case), ties by the id of the unit's first case, each to the shard
+/// with the least cost so far (ties: the lowest index). The result depends only on `cases` (never
+/// on which cases have finished), so N tasks started at different times agree on the partition:
+/// two shards never share a case and a resubmitted shard gets the same cases. With no key and no
+/// cost this is the round robin over the id-sorted cases (positions i, i+N, i+2N, ...).
+std::vector<std::size_t> shard_indices(const std::vector<Case>& cases, Shard shard,
+                                       const std::function<std::string(const Case&)>& group_key = {},
+                                       const CostFn& cost = {});
 
 /// Runs one case: writes its output files into `case_dir` (which exists and is empty) and
 /// returns its result object (metrics, times, mesh health, ...), merged into case.json.
@@ -66,6 +84,8 @@ struct Executor {
   /// function): the case is a unit of its own. A key must identify the shared result by content
   /// (a hash of everything it depends on), so that any memo hit is correct.
   KeyFn group_key;
+  /// Optional: the estimated cost of a case, for balancing shards (shard_indices). Empty: 1 each.
+  CostFn cost;
 };
 
 /// Per-worker memo of one shared result (see Executor::group_key): each worker thread keeps

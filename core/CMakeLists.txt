@@ -12,6 +12,7 @@ add_library(rfeps_core
   io_ply.cpp
   io_mesh_formats.cpp
   io_cgal.cpp
+  subprocess.cpp
 )
 add_library(rfeps::core ALIAS rfeps_core)
 target_link_libraries(rfeps_core

@@ -24,6 +24,7 @@ PACKAGES=(
   fonts-dejavu-core    # the font of the renders' labels
   python3 python3-matplotlib # bench table and plot script
   chromium             # the browser test of rfeps report --html (label browser)
+  slurm-wlm munge      # the tests of rfeps slurm start a one-node SLURM cluster (label slurm)
 )
 
 SUDO=""

@@ -91,6 +91,75 @@ TEST(Shard, ShardsPartitionTheCasesExactly) {
   EXPECT_THROW(shard_indices(cases, {3, 3}), InvalidInputError);
 }
 
+// Work units (one per model x noise x seed: the "consolidation" its two parameter sets share) with
+// made-up costs: the shards keep every unit whole, partition the cases, and their largest load is
+// within the longest-processing-time bound (4/3 - 1/(3N)) of the optimum, found by brute force.
+TEST(Shard, CostBalancedShardsKeepWorkUnitsWholeAndNearOptimal) {
+  const std::vector<Case> cases = make_cases();
+  const auto key = [](const Case& c) { return c.model.name + "/" + noise_label(c.noise) + "/" + std::to_string(c.seed); };
+  // Shared cost grows with the noise level and is much larger for the wedge; own cost 1.
+  const auto cost = [](const Case& c) {
+    return CaseCost{(c.model.name == "wedge" ? 20.0 : 2.0) * (1 + 100 * c.noise), 1.0};
+  };
+  std::map<std::string, double> unit_cost;
+  std::map<std::string, double> unit_shared;
+  for (const Case& c : cases) {
+    unit_shared[key(c)] = std::max(unit_shared[key(c)], cost(c).shared);
+    unit_cost[key(c)] += cost(c).own;
+  }
+  std::vector<double> units;
+  for (auto& [k, v] : unit_cost) units.push_back(v + unit_shared[k]);
+  ASSERT_EQ(units.size(), 12u);
+  for (std::size_t n = 1; n <= 4; ++n) {
+    std::vector<int> owner(cases.size(), -1);
+    double makespan = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::vector<std::size_t> part = shard_indices(cases, {i, n}, key, cost);
+      EXPECT_EQ(shard_indices(cases, {i, n}, key, cost), part);
+      std::map<std::string, int> seen;
+      double load = 0;
+      for (std::size_t k : part) {
+        EXPECT_EQ(owner[k], -1) << "case " << k << " in two shards (N=" << n << ")";
+        owner[k] = static_cast<int>(i);
+        if (seen[key(cases[k])]++ == 0) load += unit_shared[key(cases[k])];
+        load += 1.0;
+      }
+      for (auto& [k, count] : seen) EXPECT_EQ(count, 2) << "unit " << k << " split (N=" << n << ")";
+      makespan = std::max(makespan, load);
+    }
+    for (std::size_t k = 0; k < cases.size(); ++k) EXPECT_GE(owner[k], 0) << "case " << k << " in no shard";
+    // Brute force: every assignment of the 12 units to n shards.
+    double best = 1e300;
+    std::size_t total = 1;
+    for (std::size_t u = 0; u < units.size(); ++u) total *= n;
+    for (std::size_t code = 0; code < total; ++code) {
+      std::vector<double> l(n, 0.0);
+      std::size_t x = code;
+      for (double u : units) {
+        l[x % n] += u;
+        x /= n;
+      }
+      best = std::min(best, *std::max_element(l.begin(), l.end()));
+    }
+    EXPECT_LE(makespan, (4.0 / 3.0 - 1.0 / (3.0 * static_cast<double>(n))) * best + 1e-9) << "N=" << n;
+    EXPECT_GE(makespan, best - 1e-9);
+  }
+  // Equal costs and no key: the round robin over the id-sorted cases.
+  std::vector<std::size_t> by_id(cases.size());
+  for (std::size_t k = 0; k < by_id.size(); ++k) by_id[k] = k;
+  std::sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) { return cases[a].id < cases[b].id; });
+  std::vector<std::size_t> expected;
+  for (std::size_t k = 1; k < by_id.size(); k += 3) expected.push_back(by_id[k]);
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(shard_indices(cases, {1, 3}), expected);
+  // A cost function that throws counts the case at the default cost instead of failing the shard.
+  const auto throwing = [](const Case& c) -> CaseCost {
+    if (c.seed == 2) throw InvalidInputError("no estimate");
+    return {};
+  };
+  EXPECT_NO_THROW(shard_indices(cases, {0, 2}, key, throwing));
+}
+
 TEST(Runner, ThreadsPerCase) {
   EXPECT_EQ(threads_per_case(1, 2), 2);
   EXPECT_EQ(threads_per_case(2, 2), 1);
