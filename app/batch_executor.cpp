@@ -60,7 +60,7 @@ CaseInput prepare_case_input(const batch::Case& c, const std::string& case_dir) 
 std::string consolidation_key(const batch::Case& c) {
   const json consolidation_section =
       c.config.is_object() && c.config.contains("consolidation") ? c.config["consolidation"] : json::object();
-  const json def = {{"kind", "consolidation"},
+  json def = {{"kind", "consolidation"},
                     {"format_version", batch::kCaseFormatVersion},
                     {"model", c.model.identity()},
                     {"n_points", c.n_points},
@@ -68,7 +68,10 @@ std::string consolidation_key(const batch::Case& c) {
                     {"seed", c.seed},
                     {"method", c.method.consolidation},
                     {"config", consolidation_section}};
-  return batch::hash_definition(def);
+  if (!c.method.external_consolidation()) return batch::hash_definition(def);
+  json ext = def;  // an external consolidation is its program: its parameters and files
+  ext["external"] = {{"params", c.method.consolidation_external}, {"files", c.method.external_files}};
+  return batch::hash_definition(ext);
 }
 
 json execute_case(const batch::Case& c, const std::string& case_dir, ConsolidationMemo* memo) {
@@ -92,15 +95,19 @@ json execute_case(const batch::Case& c, const std::string& case_dir, Consolidati
   // The pipeline and the evaluation: the case's resolved config (sections consolidation,
   // reconstruction, evaluation) plus its methods.
   nlohmann::json cfg_json = c.config.is_object() ? c.config : json::object();
-  cfg_json["methods"] = {{"consolidation", c.method.consolidation}, {"reconstruction", c.method.reconstruction}};
-  const config::PipelineConfig cfg = config::pipeline_config_from_json(cfg_json, "case " + c.id);
+  cfg_json["methods"] = {{"consolidation", c.method.external_consolidation() ? "external" : c.method.consolidation},
+                         {"reconstruction", c.method.external_reconstruction() ? "external" : c.method.reconstruction}};
+  if (c.method.external_consolidation()) cfg_json["methods"]["consolidation_params"] = c.method.consolidation_external;
+  if (c.method.external_reconstruction()) cfg_json["methods"]["reconstruction_params"] = c.method.reconstruction_external;
+  config::PipelineConfig cfg = config::pipeline_config_from_json(cfg_json, "case " + c.id);
+  cfg.config_dir = c.method.config_dir;
   GroundTruthRef gt{&in.gt_mesh, &in.gt_features, "", in.feature_source};
   if (c.model.kind == batch::ModelSpec::Kind::Mesh) gt.mesh_file = c.model.path;
   json p;
   if (memo) {
     const std::string key = consolidation_key(c);
     const ConsolidationMemo::Entry e =
-        memo->get(key, [&] { return SharedConsolidation{run_consolidation(in.cloud, cfg), c.id}; });
+        memo->get(key, [&] { return SharedConsolidation{run_consolidation(in.cloud, cfg, case_dir), c.id}; });
     p = run_pipeline(in.cloud, cfg, in.has_ground_truth ? &gt : nullptr, case_dir, &e.value->stage);
     p["consolidation_reuse"] = {{"key", key}, {"reused", !e.computed}, {"computed_in", e.value->computed_in}};
   } else {

@@ -1,5 +1,6 @@
 #include "app/pipeline_run.h"
 
+#include "baselines/external.h"
 #include "baselines/normals.h"
 #include "baselines/registry.h"
 #include "core/errors.h"
@@ -11,7 +12,13 @@
 #include "pipeline/consolidate.h"
 #include "pipeline/reconstruct.h"
 
+#include <omp.h>
+#include <stdlib.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <memory>
 
 namespace rfeps::app {
 
@@ -42,7 +49,33 @@ json orientation_stats(const pipeline::ConsolidationResult& r) {
   return o;
 }
 
-ConsolidationStage run_consolidation(const PointCloud& input, const config::PipelineConfig& cfg) {
+namespace {
+
+// The method's parameters from the config (baselines/external.h), {config_dir} from the config.
+baselines::ExternalMethod external_method(const json& params, baselines::ExternalRole role, const config::PipelineConfig& cfg,
+                                          const char* key) {
+  const std::string dir = cfg.config_dir.empty() ? std::filesystem::current_path().string() : cfg.config_dir;
+  return baselines::parse_external_method(params, role, dir, std::string("methods.") + key);
+}
+
+// A temporary folder for an external consolidation run outside a case folder; removed on exit.
+struct ScratchDir {
+  std::string path;
+  ScratchDir() {
+    char tmpl[] = "/tmp/rfeps-external-XXXXXX";
+    if (!::mkdtemp(tmpl)) throw IoError(std::string("mkdtemp: ") + std::strerror(errno));
+    path = tmpl;
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+}  // namespace
+
+ConsolidationStage run_consolidation(const PointCloud& input, const config::PipelineConfig& cfg,
+                                     const std::string& work_dir) {
   ConsolidationStage st;
   st.times = json::object();
   const std::string& cm = cfg.consolidation_method;
@@ -70,12 +103,22 @@ ConsolidationStage run_consolidation(const PointCloud& input, const config::Pipe
     const Stopwatch sw;
     if (cm == "none") {
       st.cloud = std::move(in);
+    } else if (cm == "external") {
+      const baselines::ExternalMethod m =
+          external_method(cfg.consolidation_method_params, baselines::ExternalRole::Consolidation, cfg, "consolidation_params");
+      if (m.needs_normals) ensure_normals(in, st.times);
+      std::unique_ptr<ScratchDir> scratch;
+      if (work_dir.empty()) scratch = std::make_unique<ScratchDir>();
+      baselines::ExternalRecord rec;
+      st.cloud = baselines::run_external_consolidation(m, in, scratch ? scratch->path : work_dir, omp_get_max_threads(), rec);
+      st.info["external"] = rec.json;
     } else {
       const baselines::MethodRegistry registry = baselines::MethodRegistry::with_baselines();
       st.cloud = registry.consolidation(cm, cfg.consolidation_method_params, "methods.consolidation")(in).cloud;
     }
     st.times["consolidation"] = sw.seconds();
-    st.info = {{"input_points", input.size()}, {"output_points", st.cloud.size()}};
+    st.info["input_points"] = input.size();
+    st.info["output_points"] = st.cloud.size();
   }
   ensure_normals(st.cloud, st.times);
   return st;
@@ -86,12 +129,19 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
   namespace fs = std::filesystem;
   const Stopwatch total;
   json out;
-  out["methods"] = {{"consolidation", cfg.consolidation_method}, {"reconstruction", cfg.reconstruction_method}};
+  // An external half is named by its `name` parameter (as in the batch's case ids).
+  const auto shown = [](const std::string& method, const json& params) {
+    return method == "external" && params.is_object() && params.contains("name") && params["name"].is_string()
+               ? params["name"].get<std::string>()
+               : method;
+  };
+  out["methods"] = {{"consolidation", shown(cfg.consolidation_method, cfg.consolidation_method_params)},
+                    {"reconstruction", shown(cfg.reconstruction_method, cfg.reconstruction_method_params)}};
   const baselines::MethodRegistry registry = baselines::MethodRegistry::with_baselines();
 
   // --- consolidation (or the stage computed for another case of the same input and config)
   ConsolidationStage own;
-  if (!precomputed) own = run_consolidation(input, cfg);
+  if (!precomputed) own = run_consolidation(input, cfg, out_dir);
   const ConsolidationStage& stage = precomputed ? *precomputed : own;
   const PointCloud& consolidated = stage.cloud;
   out["times"] = stage.times;
@@ -121,6 +171,13 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     if (gt && gt->mesh) base_mesh = mesh;
     out["times"].update({{"spr", b.seconds}, {"reconstruction", b.seconds}});
     out["reconstruction"] = {{"removed_components", b.removed_components}, {"delta", delta}, {"base_depth", b.depth}};
+  } else if (rm == "external") {
+    const baselines::ExternalMethod m =
+        external_method(cfg.reconstruction_method_params, baselines::ExternalRole::Reconstruction, cfg, "reconstruction_params");
+    baselines::ExternalRecord rec;
+    mesh = baselines::run_external_reconstruction(m, consolidated, out_dir, omp_get_max_threads(), rec);
+    out["times"]["reconstruction"] = rec.json["seconds"];
+    out["reconstruction"] = {{"external", rec.json}};
   } else {
     const baselines::ReconstructionOutput o =
         registry.reconstruction(rm, cfg.reconstruction_method_params, "methods.reconstruction")(consolidated);

@@ -44,7 +44,11 @@ struct ConsolidationStage {
 /// positions as given; a baseline: baselines::MethodRegistry). Baselines get positions only;
 /// methods without normals get PCA + consistently oriented normals. Throws on invalid input or an
 /// unknown method.
-ConsolidationStage run_consolidation(const PointCloud& input, const config::PipelineConfig& cfg);
+/// `external` (baselines/external.h) runs its program in `work_dir` (its input, output and logs;
+/// "" = a temporary folder, removed afterwards); the stage's info then has `external` (command,
+/// exit status, seconds, version).
+ConsolidationStage run_consolidation(const PointCloud& input, const config::PipelineConfig& cfg,
+                                     const std::string& work_dir = "");
 
 /// Runs the methods of `cfg` on `input` and writes into `out_dir` (which must exist):
 /// `consolidated.ply` (label property: 0 off-edge, 1 edge zone, 2 edge point), `mesh.ply`,
@@ -55,7 +59,8 @@ ConsolidationStage run_consolidation(const PointCloud& input, const config::Pipe
 /// `mesh_health`, `ground_truth_topology`, `flags`, `edge_samples`) and `stage_figures` (how far each
 /// stage is from the ground truth, eval/stage_figures.h: `input`, `step1`, `consolidated` (the
 /// input points after step 4), `edge_points`, `base_surface` (rpd/rvd/spr)). Throws on invalid
-/// input or an unknown method.
+/// input or an unknown method. Reconstruction `external` runs its program in `out_dir`
+/// (`reconstruction.external`: command, exit status, seconds, version).
 /// With `consolidated` given, its stage is used instead of running run_consolidation (it must be
 /// the stage of the same input and config; its times and info are copied into the report).
 nlohmann::json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg,

@@ -15,3 +15,9 @@ add_library(rfeps_baselines_registry registry.cpp)
 add_library(rfeps::baselines_registry ALIAS rfeps_baselines_registry)
 target_link_libraries(rfeps_baselines_registry
   PUBLIC rfeps::baselines nlohmann_json::nlohmann_json PRIVATE rfeps::config)
+
+# Any program as a method (baselines/external.h): no CGAL, no pipeline; the batch library parses
+# its parameters when it reads an experiment.
+add_library(rfeps_external external.cpp)
+add_library(rfeps::external ALIAS rfeps_external)
+target_link_libraries(rfeps_external PUBLIC rfeps::core nlohmann_json::nlohmann_json)

@@ -1,13 +1,18 @@
 #include "batch/experiment.h"
 
+#include "baselines/external.h"
+#include "batch/hash.h"
 #include "batch/json_check.h"
 #include "batch/parameter_paths.h"
 #include "core/errors.h"
 
+#include <cstdio>
 #include <filesystem>
 #include <set>
 
 namespace rfeps::batch {
+
+namespace fs = std::filesystem;
 
 using nlohmann::json;
 
@@ -204,8 +209,9 @@ Experiment parse_experiment(const json& doc, const std::string& source) {
     x.methods.clear();
     std::set<std::string> ids;
     for (std::size_t i = 0; i < a.size(); ++i) {
-      require_object(a[i], at[i], {"consolidation", "reconstruction"});
+      require_object(a[i], at[i], {"consolidation", "reconstruction", "params", "consolidation_params", "reconstruction_params"});
       Method m;
+      m.config_dir = fs::absolute(fs::path(source).parent_path()).lexically_normal().string();
       if (a[i].contains("consolidation")) {
         m.consolidation = get_nonempty_string(a[i]["consolidation"], at[i] / "consolidation");
         require_folder_name(m.consolidation, at[i] / "consolidation");
@@ -214,6 +220,54 @@ Experiment parse_experiment(const json& doc, const std::string& source) {
         m.reconstruction = get_nonempty_string(a[i]["reconstruction"], at[i] / "reconstruction");
         require_folder_name(m.reconstruction, at[i] / "reconstruction");
       }
+      // External halves (baselines/external.h): "params" belongs to the one external half,
+      // "consolidation_params" / "reconstruction_params" name theirs.
+      const bool ext_c = m.consolidation == "external", ext_r = m.reconstruction == "external";
+      const auto params_of = [&](bool is_ext, const char* own_key, bool other_ext) -> const json* {
+        const json* p = nullptr;
+        if (a[i].contains(own_key)) p = &a[i][own_key];
+        if (a[i].contains("params")) {
+          if (other_ext && is_ext) (at[i] / "params").fail("both halves are external: give consolidation_params and reconstruction_params");
+          if (is_ext && !p) p = &a[i]["params"];
+        }
+        if (p && !is_ext)
+          (at[i] / own_key).fail(std::string("parameters are for an external method; this half is '") +
+                                 (own_key[0] == 'c' ? m.consolidation : m.reconstruction) + "'");
+        if (is_ext && !p)
+          (at[i]).fail("an external method needs \"params\" with at least \"name\" and \"command\" (configs/README.md)");
+        return p;
+      };
+      const json* pc = params_of(ext_c, "consolidation_params", ext_r);
+      const json* pr = params_of(ext_r, "reconstruction_params", ext_c);
+      if (a[i].contains("params") && !ext_c && !ext_r)
+        (at[i] / "params").fail("parameters are for an external method; neither half is \"external\"");
+      json files = json::object();
+      const auto external = [&](const json& params, baselines::ExternalRole role, const JsonPath& where) {
+        const std::string key = a[i].contains("params") && &params == &a[i]["params"] ? "params"
+                                : role == baselines::ExternalRole::Consolidation ? "consolidation_params"
+                                                                                 : "reconstruction_params";
+        const baselines::ExternalMethod e = baselines::parse_external_method(params, role, m.config_dir, where.source() + ": " + (where / key).path());
+        for (const std::string& f : baselines::config_files(e)) {
+          std::error_code ec;
+          if (!fs::is_regular_file(f, ec))
+            (where / key).fail("the command names '" + f + "' through {config_dir}, which is not a file");
+          char hex[17];
+          std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a64_file(f)));
+          files[fs::relative(f, m.config_dir).string()] = hex;
+        }
+        return e;
+      };
+      if (pc) {
+        const baselines::ExternalMethod e = external(*pc, baselines::ExternalRole::Consolidation, at[i]);
+        m.consolidation = e.name;
+        m.consolidation_external = baselines::to_json(e);
+      }
+      if (pr) {
+        const baselines::ExternalMethod e = external(*pr, baselines::ExternalRole::Reconstruction, at[i]);
+        m.reconstruction = e.name;
+        m.reconstruction_external = baselines::to_json(e);
+      }
+      if (pc || pr) m.external_files = files;
       if (!ids.insert(m.id()).second) at[i].fail("duplicate method '" + m.id() + "'");
       x.methods.push_back(m);
     }

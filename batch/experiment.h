@@ -20,13 +20,34 @@ struct Variant {
 };
 
 /// A consolidation method combined with a reconstruction method (e.g. "rfeps" + "rpd").
-/// The executor decides which names it knows.
+/// The executor decides which names it knows. A half can be an external program
+/// (baselines/external.h): its name is then the method's `name` parameter and its parameters
+/// (with the content hashes of the files it names under {config_dir}) are kept here.
 struct Method {
   std::string consolidation = "rfeps";
   std::string reconstruction = "rpd";
-  /// "rfeps+rpd": one folder of the case id.
+  /// Non-null: the consolidation is `external` with these parameters (baselines/external.h).
+  nlohmann::json consolidation_external;
+  /// Non-null: the reconstruction is `external` with these parameters.
+  nlohmann::json reconstruction_external;
+  /// FNV-1a 64 of the files the external halves name under {config_dir}: {path: hex}. Hashed, so
+  /// editing a filter script recomputes its cases.
+  nlohmann::json external_files;
+  /// The folder of the experiment file ({config_dir}); not hashed (moving the folder recomputes nothing).
+  std::string config_dir;
+  /// "rfeps+rpd", "none+poisson-meshlab": one folder of the case id.
   std::string id() const { return consolidation + "+" + reconstruction; }
-  nlohmann::json to_json() const { return {{"consolidation", consolidation}, {"reconstruction", reconstruction}}; }
+  bool external_consolidation() const { return !consolidation_external.is_null(); }
+  bool external_reconstruction() const { return !reconstruction_external.is_null(); }
+  /// The method in the case definition: the two names, plus the external parameters and file
+  /// hashes when there are any (so the hashes of built-in methods are those of before).
+  nlohmann::json to_json() const {
+    nlohmann::json j = {{"consolidation", consolidation}, {"reconstruction", reconstruction}};
+    if (external_consolidation()) j["consolidation_external"] = consolidation_external;
+    if (external_reconstruction()) j["reconstruction_external"] = reconstruction_external;
+    if (external_consolidation() || external_reconstruction()) j["external_files"] = external_files;
+    return j;
+  }
 };
 
 /// The name of the reference parameter set (empty patch) of every experiment.

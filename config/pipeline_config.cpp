@@ -1,5 +1,7 @@
 #include "config/pipeline_config.h"
 
+#include <filesystem>
+
 #include "config/consolidation_json.h"
 #include "config/evaluation_json.h"
 #include "config/json_util.h"
@@ -48,7 +50,9 @@ PipelineConfig read_pipeline_config(const std::string& path) {
   } catch (const json::parse_error& e) {
     throw InvalidInputError(path + ": not valid JSON: " + e.what());
   }
-  return pipeline_config_from_json(j, path);
+  PipelineConfig c = pipeline_config_from_json(j, path);
+  c.config_dir = std::filesystem::absolute(std::filesystem::path(path).parent_path()).lexically_normal().string();
+  return c;
 }
 
 json pipeline_config_to_json(const PipelineConfig& c) {

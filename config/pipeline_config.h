@@ -25,6 +25,10 @@ struct PipelineConfig {
   std::string reconstruction_method = "rpd";   ///< "rpd" (ours), "rvd", "spr", or a baseline
   nlohmann::json consolidation_method_params = nlohmann::json::object();   ///< baseline params
   nlohmann::json reconstruction_method_params = nlohmann::json::object();  ///< baseline params
+  /// The folder of the config file ({config_dir} of external methods, baselines/external.h); set by
+  /// read_pipeline_config, by the batch executor to the experiment file's folder; "" = the current
+  /// folder. Not a JSON key.
+  std::string config_dir;
 };
 
 /// Parses a config object. `source` (a file name) prefixes error messages; unknown sections,

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -103,9 +104,22 @@ SubprocessResult run_subprocess(const std::vector<std::string>& argv, const Subp
   posix_spawnattr_setsigmask(&attr, &none);
   posix_spawnattr_setsigdefault(&attr, &all);
 
+  // The environment: ours, with o.env set or replaced.
+  std::vector<std::string> env_strings;
+  for (char** e = environ; e && *e; ++e) {
+    const std::string entry = *e;
+    const std::string key = entry.substr(0, entry.find('='));
+    const bool replaced = std::any_of(o.env.begin(), o.env.end(), [&](const auto& kv) { return kv.first == key; });
+    if (!replaced) env_strings.push_back(entry);
+  }
+  for (const auto& [k, v] : o.env) env_strings.push_back(k + "=" + v);
+  std::vector<char*> envp;
+  for (std::string& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
+
   const Clock::time_point t0 = Clock::now();
   pid_t pid = 0;
-  const int rc = ::posix_spawnp(&pid, args[0], &fa, &attr, args.data(), environ);
+  const int rc = ::posix_spawnp(&pid, args[0], &fa, &attr, args.data(), envp.data());
   cleanup();
   if (rc != 0) throw IoError("cannot run '" + argv[0] + "': " + std::strerror(rc));
 

@@ -6,6 +6,7 @@
 /// `rfeps slurm --submit` (sbatch). posix_spawnp, so it is safe in a multi-threaded process.
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rfeps {
@@ -15,6 +16,8 @@ struct SubprocessOptions {
   std::string stderr_file;  ///< where stderr goes ("" = /dev/null); truncated
   double timeout_s = 0;     ///< > 0: SIGTERM to the process group after this many seconds, SIGKILL 2 s later
   std::string cwd;          ///< working directory of the program ("" = inherited)
+  /// Variables set (or replaced) in the program's environment, which is otherwise ours.
+  std::vector<std::pair<std::string, std::string>> env;
 };
 
 struct SubprocessResult {

@@ -25,6 +25,8 @@ PACKAGES=(
   python3 python3-matplotlib # bench table and plot script
   chromium             # the browser test of rfeps report --html (label browser)
   slurm-wlm munge      # the tests of rfeps slurm start a one-node SLURM cluster (label slurm)
+  meshlab xvfb xauth   # external-method examples: MeshLab's meshlabserver under xvfb-run (configs/external/)
+  python3-open3d       # external-method example: Open3D's ball pivoting (configs/external/open3d_reconstruct.py)
 )
 
 SUDO=""

@@ -29,3 +29,11 @@ if(TARGET rfeps)
     set_tests_properties(slurm.${t} PROPERTIES LABELS slurm TIMEOUT 1500 SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm_cluster)
   endforeach()
 endif()
+
+# External programs as methods (baselines/external.h), with the shipped MeshLab / Open3D examples.
+if(TARGET rfeps)
+  add_test(NAME batch_cli_external
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_external.sh $<TARGET_FILE:rfeps> ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/cli_external)
+  set_tests_properties(batch_cli_external PROPERTIES LABELS unit TIMEOUT 900)
+endif()

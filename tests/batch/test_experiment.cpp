@@ -279,6 +279,48 @@ TEST_F(Expansion, HashStableAndSensitiveToEveryField) {
   EXPECT_NE(hash_definition(wedge.definition()), cube.hash);
 }
 
+TEST_F(Expansion, ExternalMethodsAreNamedByTheirParametersAndHashTheirFiles) {
+  test::write_file(dir / "cfg/tool.mlx", "<FilterScript/>\n");
+  const std::string source = dir / "cfg/x.json";
+  const auto experiment = [&](const std::string& command_tail) {
+    return parse_experiment(json::parse(R"({"noise_levels": [0], "methods": [
+        {"consolidation": "none", "reconstruction": "gd"},
+        {"consolidation": "none", "reconstruction": "external", "params": {"name": "tool",
+         "command": ["tool", "{in}", "{out}")" + command_tail + R"(]}}]})"),
+                            source);
+  };
+  const Experiment x = experiment(R"(, "{config_dir}/tool.mlx")");
+  ASSERT_EQ(x.methods.size(), 2u);
+  const Method& gd = x.methods[0];
+  const Method& ext = x.methods[1];
+  // A built-in method's definition is its two names (the hashes of earlier results stand).
+  EXPECT_EQ(gd.to_json(), (json{{"consolidation", "none"}, {"reconstruction", "gd"}}));
+  EXPECT_EQ(ext.id(), "none+tool");
+  EXPECT_TRUE(ext.external_reconstruction());
+  EXPECT_FALSE(ext.external_consolidation());
+  EXPECT_EQ(ext.reconstruction_external["timeout_s"], 600.0);  // defaults filled in
+  ASSERT_EQ(ext.external_files.size(), 1u);
+  EXPECT_TRUE(ext.external_files.contains("tool.mlx"));
+  EXPECT_EQ(ext.config_dir, std::filesystem::absolute(dir / "cfg").lexically_normal().string());
+  const Case base = expand_cases(manifest(), x)[1];
+  ASSERT_EQ(base.id, "a/noise0/seed1/default/none+tool");
+  // The command and the file's bytes enter the hash; the folder's location does not.
+  EXPECT_NE(expand_cases(manifest(), experiment(R"(, "{config_dir}/tool.mlx", "-v")"))[1].hash, base.hash);
+  test::write_file(dir / "cfg/tool.mlx", "<FilterScript> </FilterScript>\n");
+  EXPECT_NE(expand_cases(manifest(), experiment(R"(, "{config_dir}/tool.mlx")"))[1].hash, base.hash);
+  Case moved = base;
+  moved.method.config_dir = "/elsewhere";
+  EXPECT_EQ(hash_definition(moved.definition()), base.hash);
+  // Both halves external: "params" is ambiguous.
+  test::expect_error(
+      [&] {
+        parse_experiment(json::parse(R"({"methods": [{"consolidation": "external", "reconstruction": "external",
+            "params": {"name": "t", "command": ["t", "{in}", "{out}"]}}]})"),
+                         source);
+      },
+      {"x.json: methods[0].params: both halves are external"});
+}
+
 TEST_F(Expansion, DuplicateIdsAreRejected) {
   Experiment x = parse(R"({"noise_levels": [0.1]})");
   x.noise_levels.push_back(0.1);  // bypasses the parser's duplicate check

@@ -147,11 +147,12 @@ TEST(ShippedConfigs, CgalManifestNeedsTheExtractedMeshes) {
 
 TEST(ShippedConfigs, ComparisonBaselinesAreTheFirst12CasesOfTheFullComparison) {
   // comparison_baselines.json runs first; comparison.json later adds the 5 rfeps combinations
-  // into the same folder: the shared cases must have the same ids, hashes and axis order.
+  // and the 3 external tools (configs/external/) into the same folder: the shared cases must have
+  // the same ids, hashes and axis order.
   const Manifest smoke = load_manifest(kConfigs + "datasets/smoke.json");
   const Experiment full = load_experiment(kConfigs + "experiments/comparison.json");
   const Experiment base = load_experiment(kConfigs + "experiments/comparison_baselines.json");
-  ASSERT_EQ(full.methods.size(), 17u);
+  ASSERT_EQ(full.methods.size(), 20u);
   ASSERT_EQ(base.methods.size(), 12u);
   EXPECT_EQ(full.name, base.name);
   EXPECT_EQ(full.n_points, 50000u);
@@ -159,13 +160,22 @@ TEST(ShippedConfigs, ComparisonBaselinesAreTheFirst12CasesOfTheFullComparison) {
   std::size_t rfeps = 0;
   for (const Method& m : full.methods) rfeps += m.consolidation == "rfeps" ? 1 : 0;
   EXPECT_EQ(rfeps, 5u);
+  std::vector<std::string> external;
+  for (const Method& m : full.methods)
+    if (m.external_reconstruction()) {
+      external.push_back(m.id());
+      // The filter scripts and the Python file are hashed into the case.
+      EXPECT_FALSE(m.external_files.empty()) << m.id();
+      EXPECT_EQ(m.reconstruction_external["needs_normals"], true) << m.id();
+    }
+  EXPECT_EQ(external, (std::vector<std::string>{"none+meshlab-spr", "none+meshlab-bpa", "none+open3d-bpa"}));
   for (const Method& m : base.methods) {
     EXPECT_NE(m.consolidation, "rfeps");
     EXPECT_NE(m.reconstruction, "rpd");  // no edge points: RPD = RVD
   }
   const std::vector<Case> all = expand_cases(smoke, full);
   const std::vector<Case> some = expand_cases(smoke, base);
-  EXPECT_EQ(all.size(), 2u * 4u * 17u);
+  EXPECT_EQ(all.size(), 2u * 4u * 20u);
   std::map<std::string, const Case*> by_id;
   for (const Case& c : all) by_id[c.id] = &c;
   for (const Case& c : some) {
