@@ -104,7 +104,7 @@ nlohmann::json stats_json(const pipeline::ReconstructionResult& r, const pipelin
 
 Command add_reconstruct_command(CLI::App& app) {
   struct Opts {
-    std::string in, out, config;
+    std::string in, out, config, base_out;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -115,6 +115,7 @@ Command add_reconstruct_command(CLI::App& app) {
   sub->add_option("--out", o->out, "Output mesh (.ply/.off/.obj/.stl); also writes <stem>_features.obj and <stem>_stats.json")
       ->required();
   sub->add_option("--config", o->config, "Config JSON (its \"reconstruction\" section is used)");
+  sub->add_option("--base-out", o->base_out, "Also write the step-6 base surface (screened Poisson) to this mesh file");
   return {sub, [o] {
             const pipeline::ReconstructionParams params = load_params(o->config);
             const PointCloud cloud = read_point_cloud(o->in);
@@ -124,9 +125,12 @@ Command add_reconstruct_command(CLI::App& app) {
             const std::filesystem::path out(o->out);
             const std::string stem = (out.parent_path() / out.stem()).string();
             const std::string text = stats_json(r, params).dump(2) + "\n";
-            write_all_or_nothing({{o->out, [&](const std::string& p) { write_mesh(p, r.mesh); }},
-                                  {stem + "_features.obj", [&](const std::string& p) { write_feature_curves(p, r.features); }},
-                                  {stem + "_stats.json", [&](const std::string& p) { write_text_atomic(p, text); }}});
+            std::vector<OutputFile> files = {
+                {o->out, [&](const std::string& p) { write_mesh(p, r.mesh); }},
+                {stem + "_features.obj", [&](const std::string& p) { write_feature_curves(p, r.features); }},
+                {stem + "_stats.json", [&](const std::string& p) { write_text_atomic(p, text); }}};
+            if (!o->base_out.empty()) files.push_back({o->base_out, [&](const std::string& p) { write_mesh(p, r.base_mesh); }});
+            write_all_or_nothing(files);
             std::cout << o->in << ": " << r.mesh.V.rows() << " vertices, " << r.mesh.F.rows() << " faces, "
                       << r.features.size() << " feature lines, SPR " << r.spr_seconds << " s, RPD "
                       << r.rpd_seconds << " s, repair changes " << r.repair.changes()

@@ -23,7 +23,15 @@ cmp -s mesh.png again.png || fail "the same input gave different bytes"
 "$rfeps" consolidate --in cloud.ply --out cons.ply > /dev/null
 "$rfeps" render --points cons.ply --colour label --frame block.ply --width 320 --height 240 --out cons.png > /dev/null
 [ -s cons.png ] || fail "no cons.png"
-"$rfeps" reconstruct --in cons.ply --out mesh_rec.ply > /dev/null
+"$rfeps" reconstruct --in cons.ply --out mesh_rec.ply --base-out base_rec.ply > /dev/null
+# --base-out: the step-6 base surface, as many faces as the stats say.
+python3 - <<'PY' || fail "base surface file"
+import json
+s = json.load(open("mesh_rec_stats.json"))["base_surface"]
+h = open("base_rec.ply", "rb").read(400).decode("latin-1")
+faces = int(h.split("element face ")[1].split()[0])
+assert faces == s["faces"] > 0, (faces, s)
+PY
 "$rfeps" render --mesh mesh_rec.ply --gt block.ply --width 320 --height 240 --out err.png > /dev/null
 [ -s err.png ] || fail "no err.png"
 
