@@ -14,4 +14,4 @@ add_executable(rfeps
   cmd_slurm.cpp
   gate.cpp
 )
-target_link_libraries(rfeps PRIVATE rfeps::render rfeps::batch rfeps::external rfeps::baselines_registry rfeps::eval rfeps::config rfeps::pipeline rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(rfeps PRIVATE rfeps::render rfeps::batch rfeps::external rfeps::acquisition rfeps::baselines_registry rfeps::eval rfeps::config rfeps::pipeline rfeps::gt rfeps::core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,5 +1,6 @@
 #include "app/batch_executor.h"
 
+#include "acquisition/acquisition.h"
 #include "app/pipeline_run.h"
 #include "config/pipeline_config.h"
 #include "core/errors.h"
@@ -25,6 +26,9 @@ CaseInput prepare_case_input(const batch::Case& c, const std::string& case_dir) 
   CaseInput in;
   using Kind = batch::ModelSpec::Kind;
   if (c.model.kind == Kind::Cloud) {
+    if (!c.acquisition.empty())
+      throw InvalidInputError("case " + c.id + ": acquisition '" + c.acquisition + "' needs a ground-truth mesh or shape, model '" +
+                              c.model.name + "' is a raw cloud");
     in.cloud = read_point_cloud(c.model.path);
     in.feature_source = "none";
     in.noise_sigma = gt::noise_sigma(c.noise, in.cloud.P);
@@ -46,11 +50,21 @@ CaseInput prepare_case_input(const batch::Case& c, const std::string& case_dir) 
       in.gt_features = std::move(g.features);
       in.feature_source = g.feature_source;
     }
-    gt::SurfaceSamples s = gt::sample_surface(in.gt_mesh, c.n_points, sample_seed(c.seed));
+    if (!c.acquisition.empty()) {
+      // Issue 23: a virtual scan, outliers, uneven density or holes instead of area-uniform
+      // samples; the experiment's Gaussian noise is added on top.
+      const acquisition::AcquisitionSpec spec =
+          acquisition::parse_acquisition(c.acquisition_spec, "case " + c.id + ": acquisition");
+      acquisition::AcquiredCloud a = acquisition::acquire(in.gt_mesh, c.n_points, spec, sample_seed(c.seed));
+      in.cloud = std::move(a.cloud);
+      in.acquisition = {{"name", c.acquisition}, {"spec", c.acquisition_spec}, {"stats", a.stats}};
+    } else {
+      gt::SurfaceSamples s = gt::sample_surface(in.gt_mesh, c.n_points, sample_seed(c.seed));
+      in.cloud.P = std::move(s.P);
+      in.cloud.N = std::move(s.N);
+    }
     in.noise_sigma = gt::noise_sigma(c.noise, in.gt_mesh.V);
-    if (in.noise_sigma > 0) gt::add_gaussian_noise(s.P, in.noise_sigma, noise_seed(c.seed));
-    in.cloud.P = std::move(s.P);
-    in.cloud.N = std::move(s.N);
+    if (in.noise_sigma > 0) gt::add_gaussian_noise(in.cloud.P, in.noise_sigma, noise_seed(c.seed));
   }
   write_point_cloud((fs::path(case_dir) / "input.ply").string(), in.cloud);
   in.seconds = sw.seconds();
@@ -68,6 +82,8 @@ std::string consolidation_key(const batch::Case& c) {
                     {"seed", c.seed},
                     {"method", c.method.consolidation},
                     {"config", consolidation_section}};
+  // The input itself: an acquisition variant (issue 23) changes the points.
+  if (!c.acquisition.empty()) def["acquisition"] = {{"name", c.acquisition}, {"spec", c.acquisition_spec}};
   if (!c.method.external_consolidation()) return batch::hash_definition(def);
   json ext = def;  // an external consolidation is its program: its parameters and files
   ext["external"] = {{"params", c.method.consolidation_external}, {"files", c.method.external_files}};
@@ -82,6 +98,7 @@ json execute_case(const batch::Case& c, const std::string& case_dir, Consolidati
                 {"noise_level", c.noise},
                 {"noise_sigma", in.noise_sigma},
                 {"normals", in.cloud.has_normals()}};
+  if (!in.acquisition.is_null()) r["input"]["acquisition"] = in.acquisition;
   r["ground_truth"] = {{"available", in.has_ground_truth}, {"feature_source", in.feature_source}};
   if (in.has_ground_truth) {
     r["ground_truth"]["vertices"] = in.gt_mesh.V.rows();

@@ -50,7 +50,10 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// 10: ... and signs the points of thin sheets, which the rays cannot decide, by their side of the
 /// local mid-surface (parity.thin_sheets, pipeline/ray_parity.h).
 /// 11: the robustness issue (20): edge points stay in their ball (edge_points.max_shift 1 r), ...
-inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-11";
+/// 12: outlier removal before step 0 (consolidation.outliers.mode auto, pipeline/outlier_removal.h;
+/// issue 23): removes nothing or a handful of points of area-uniform inputs (at most 0.5% of the
+/// built-in shapes at 1% noise).
+inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-12";
 /// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
 /// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of
 /// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before.
@@ -75,6 +78,7 @@ struct CaseInput {
   PointCloud cloud;               ///< the input cloud (noisy samples with clean normals, or the raw cloud)
   double noise_sigma = 0;         ///< absolute sigma = noise level x bbox diagonal (of the GT, or of the raw cloud)
   double seconds = 0;             ///< wall time of building the input
+  nlohmann::json acquisition;     ///< with an acquisition variant: {name, spec, stats}; else null
 };
 
 /// Builds the ground truth and the input cloud of `c` and writes `<case_dir>/input.ply`

@@ -5,6 +5,8 @@
 #include "baselines/registry.h"
 #include "core/errors.h"
 #include "core/io.h"
+#include "core/knn.h"
+#include "core/spacing.h"
 #include "core/stopwatch.h"
 #include "eval/report.h"
 #include "eval/stage_figures.h"
@@ -12,6 +14,7 @@
 #include "pipeline/consolidate.h"
 #include "pipeline/reconstruct.h"
 
+#include <Eigen/Geometry>
 #include <omp.h>
 #include <stdlib.h>
 
@@ -47,6 +50,36 @@ json orientation_stats(const pipeline::ConsolidationResult& r) {
                    {"thin_points", r.parity.thin_points},
                    {"thin_flipped", r.parity.thin_flipped}};
   return o;
+}
+
+namespace {
+
+}  // namespace
+
+json bridged_area(const TriangleMesh& mesh, const Points& input) {
+  json out = {{"bridged_area_fraction", nullptr}, {"distance_delta", kBridgedDistance}};
+  if (mesh.F.rows() == 0 || input.rows() < 7) return out;
+  const KdTree tree(input);
+  const double delta = average_spacing(tree);
+  const double far = kBridgedDistance * delta;
+  double total = 0, bridged = 0;
+  std::vector<double> area(static_cast<std::size_t>(mesh.F.rows())), dist(static_cast<std::size_t>(mesh.F.rows()));
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
+    std::vector<int> idx;
+    std::vector<double> d2;
+    tree.knn((a + b + c) / 3.0, 1, idx, d2);
+    area[static_cast<std::size_t>(f)] = 0.5 * (b - a).cross(c - a).norm();
+    dist[static_cast<std::size_t>(f)] = d2.empty() ? 0.0 : std::sqrt(d2[0]);
+  }
+  for (std::size_t f = 0; f < area.size(); ++f) {
+    total += area[f];
+    if (dist[f] > far) bridged += area[f];
+  }
+  out["bridged_area_fraction"] = total > 0 ? bridged / total : 0.0;
+  out["delta"] = delta;
+  return out;
 }
 
 namespace {
@@ -90,6 +123,10 @@ ConsolidationStage run_consolidation(const PointCloud& input, const config::Pipe
                {"thin_rejected", r.thin_rejected}, {"edge_points", r.edge_points},
                {"delta", r.delta}, {"radius", r.radius}, {"components", r.components}};
     if (r.noise_sigma >= 0) st.info["noise_sigma"] = r.noise_sigma;
+    if (r.outlier_threshold >= 0) {
+      st.info["outliers_removed"] = r.outliers_removed;
+      st.info["outlier_threshold"] = r.outlier_threshold;
+    }
     if (cfg.consolidation.denoise.orientation == pipeline::NormalOrientation::Patches)
       st.info["orientation"] = orientation_stats(r);
     if (cfg.consolidation.denoise.max_offset_noise > 0) st.info["offsets_capped"] = r.offsets_capped;
@@ -185,6 +222,9 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     out["times"]["reconstruction"] = o.seconds;
   }
   write_mesh((fs::path(out_dir) / "mesh.ply").string(), mesh);
+  // How much of the surface is bridged (issue 23): scans from a few views, holes and uneven density
+  // leave parts without points that a closed output must span. No ground truth needed.
+  out["coverage"] = bridged_area(mesh, input.P);
 
   // --- evaluation against the ground truth
   if (gt && gt->mesh) {
@@ -209,7 +249,8 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     const Stopwatch sw2;
     const eval::StageFigures sf(*gt->mesh);
     json stages = {{"input", sf.points(input.P, input.has_normals() ? &input.N : nullptr)}};
-    const Eigen::Index n_in = input.P.rows();
+    // The input points that reached step 1 (all but the outliers removed before it).
+    const Eigen::Index n_in = input.P.rows() - static_cast<Eigen::Index>(stage.info.value("outliers_removed", std::size_t(0)));
     if (stage.step1_P.rows() == n_in) stages["step1"] = sf.points(stage.step1_P, &stage.step1_N);
     if (consolidated.has_normals()) {
       // rfeps: the input points (labels 0, 1) and the generated edge points (label 2) apart.

@@ -22,6 +22,14 @@ namespace rfeps::app {
 /// "thin_flipped"}}, the parity object null when the ray-parity check did not run.
 nlohmann::json orientation_stats(const pipeline::ConsolidationResult& r);
 
+/// Faces farther than this many input spacings (delta, footnote 1) from every input point are
+/// "bridged": the output spans a region the input has no points in.
+inline constexpr double kBridgedDistance = 3.0;
+/// {"bridged_area_fraction": share of the mesh's area whose faces have their centroid farther than
+/// kBridgedDistance x delta from every input point, "delta", "distance_delta"} (null fraction for an
+/// empty mesh). Every report carries it as `coverage` (issue 23).
+nlohmann::json bridged_area(const TriangleMesh& mesh, const Points& input);
+
 /// Ground truth of a run (optional).
 struct GroundTruthRef {
   const TriangleMesh* mesh = nullptr;

@@ -14,6 +14,6 @@ add_library(rfeps_batch
   report_sections.cpp
 )
 add_library(rfeps::batch ALIAS rfeps_batch)
-target_link_libraries(rfeps_batch PUBLIC rfeps::core nlohmann_json::nlohmann_json PRIVATE rfeps::external rfeps::eval OpenMP::OpenMP_CXX Threads::Threads)
+target_link_libraries(rfeps_batch PUBLIC rfeps::core nlohmann_json::nlohmann_json PRIVATE rfeps::external rfeps::acquisition rfeps::eval OpenMP::OpenMP_CXX Threads::Threads)
 target_compile_definitions(rfeps_batch PRIVATE RFEPS_VERSION="${PROJECT_VERSION}"
   RFEPS_BUILD_TYPE="$<CONFIG>")

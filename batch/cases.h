@@ -21,7 +21,8 @@ inline constexpr int kCaseFormatVersion = 1;
 /// One unit of work: one model, noise level, seed, parameter set, robustness option and method.
 struct Case {
   std::string id;      ///< "fandisk/noise0.005/seed1/xi=0.1/rfeps+rpd" (robustness folder before
-                       ///< the method when the experiment has robustness options)
+                       ///< the method when the experiment has robustness options; acquisition
+                       ///< folder after the noise folder when it has acquisitions)
   std::string hash;    ///< FNV-1a 64 hex of the canonical JSON of definition()
   std::string dataset;     ///< manifest name (not hashed)
   std::string experiment;  ///< experiment name (not hashed)
@@ -31,6 +32,8 @@ struct Case {
   std::uint64_t seed = 0;
   std::string parameter_set;  ///< "default", "xi=0.1", ...
   std::string robustness;     ///< "" when the experiment has none, else "none", "flip=0.05", ...
+  std::string acquisition;    ///< "" (area-uniform samples) or the acquisition variant, "scan.views=3", ...
+  nlohmann::json acquisition_spec;  ///< its spec (acquisition/acquisition.h), null when none
   Method method;
   nlohmann::json config;      ///< resolved pipeline config: consolidation, reconstruction, evaluation
   bool render = true;         ///< write preview.png (Experiment::render; not hashed)

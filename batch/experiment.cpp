@@ -1,5 +1,6 @@
 #include "batch/experiment.h"
 
+#include "acquisition/acquisition.h"
 #include "baselines/external.h"
 #include "batch/hash.h"
 #include "batch/json_check.h"
@@ -163,7 +164,7 @@ Experiment parse_experiment(const json& doc, const std::string& source) {
   const JsonPath root(source);
   require_object(doc, root,
                  {"name", "description", "n_points", "noise_levels", "seeds", "base_config",
-                  "parameter_sets", "methods", "robustness", "evaluation", "render"});
+                  "parameter_sets", "methods", "robustness", "acquisition", "evaluation", "render"});
   Experiment x;
   x.source = source;
   x.name = doc.contains("name") ? get_nonempty_string(doc["name"], root / "name")
@@ -211,7 +212,8 @@ Experiment parse_experiment(const json& doc, const std::string& source) {
     for (std::size_t i = 0; i < a.size(); ++i) {
       require_object(a[i], at[i], {"consolidation", "reconstruction", "params", "consolidation_params", "reconstruction_params"});
       Method m;
-      m.config_dir = fs::absolute(fs::path(source).parent_path()).lexically_normal().string();
+      const fs::path parent = fs::path(source).parent_path();
+      m.config_dir = (parent.empty() ? fs::current_path() : fs::absolute(parent)).lexically_normal().string();
       if (a[i].contains("consolidation")) {
         m.consolidation = get_nonempty_string(a[i]["consolidation"], at[i] / "consolidation");
         require_folder_name(m.consolidation, at[i] / "consolidation");
@@ -270,6 +272,50 @@ Experiment parse_experiment(const json& doc, const std::string& source) {
       if (pc || pr) m.external_files = files;
       if (!ids.insert(m.id()).second) at[i].fail("duplicate method '" + m.id() + "'");
       x.methods.push_back(m);
+    }
+  }
+  if (doc.contains("acquisition")) {
+    const JsonPath at = root / "acquisition";
+    const json& a = doc["acquisition"];
+    if (!a.is_object() && !a.is_array()) at.fail("must be an acquisition object or a non-empty list of them");
+    const json list = a.is_object() ? json::array({a}) : a;
+    if (list.empty()) at.fail("empty list");
+    std::set<std::string> names;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const JsonPath e_at = a.is_object() ? at : at[i];
+      const json& e = list[i];
+      if (!e.is_object()) e_at.fail("must be an object with a \"kind\"");
+      json spec = e;
+      std::string name = e.contains("kind") && e["kind"].is_string() ? e["kind"].get<std::string>() : "";
+      if (e.contains("name")) name = get_nonempty_string(e["name"], e_at / "name");
+      if (e.contains("description")) get_string(e["description"], e_at / "description");
+      spec.erase("name");
+      spec.erase("description");
+      spec.erase("sweep");
+      const std::string where = e_at.source() + ": " + e_at.path();
+      const auto add = [&](const std::string& n, const json& sp, const JsonPath& w) {
+        require_folder_name(n, w);
+        if (!names.insert(n).second) w.fail("duplicate acquisition name '" + n + "'");
+        x.acquisition.push_back({n, acquisition::to_json(acquisition::parse_acquisition(sp, where))});
+      };
+      if (!e.contains("sweep")) {
+        add(name, spec, e_at);
+        continue;
+      }
+      const JsonPath s_at = e_at / "sweep";
+      const json& sw = e["sweep"];
+      require_object(sw, s_at, {"param", "values"});
+      if (!sw.contains("param")) s_at.fail("missing key 'param' (a key of the spec, or outliers.KEY)");
+      const std::string param = get_nonempty_string(sw["param"], s_at / "param");
+      if (!sw.contains("values")) s_at.fail("missing key 'values'");
+      const json& values = get_nonempty_array(sw["values"], s_at / "values");
+      for (std::size_t k = 0; k < values.size(); ++k) {
+        json sp = spec;
+        const std::size_t dot = param.find('.');
+        if (dot == std::string::npos) sp[param] = values[k];
+        else sp[param.substr(0, dot)][param.substr(dot + 1)] = values[k];
+        add(name + "." + param + "=" + value_label(values[k], (s_at / "values")[k]), sp, (s_at / "values")[k]);
+      }
     }
   }
   if (doc.contains("evaluation")) {

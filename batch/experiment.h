@@ -55,6 +55,13 @@ inline constexpr const char* kDefaultSet = "default";
 /// The name of the reference robustness option (empty patch), present when robustness is used.
 inline constexpr const char* kNoPerturbation = "none";
 
+/// An acquisition of the inputs (acquisition/acquisition.h): a named spec; "" = area-uniform
+/// samples (no folder in the case ids).
+struct AcquisitionVariant {
+  std::string name;                                  ///< "scan", "scan.views=3", ...
+  nlohmann::json spec = nlohmann::json::object();    ///< acquisition::to_json of the parsed spec (hashed)
+};
+
 struct Experiment {
   std::string name;                 ///< optional in the file; defaults to the file stem
   std::string source;               ///< the file as given
@@ -65,6 +72,11 @@ struct Experiment {
   std::vector<Variant> parameter_sets;  ///< [0] is always "default" (empty patch)
   std::vector<Variant> robustness;      ///< empty, or [0] is "none" (empty patch)
   std::vector<Method> methods{Method{}};
+  /// Key "acquisition" (an object or a list of them): how the inputs are acquired, each entry a
+  /// spec of acquisition/acquisition.h with an optional "name" (default: its kind), "description"
+  /// and "sweep": {"param": KEY (or "outliers.KEY"), "values": [...]}, which expands into the
+  /// variants "NAME.KEY=VALUE". Empty: area-uniform samples (gt/sampling.h), as before.
+  std::vector<AcquisitionVariant> acquisition;
   nlohmann::json evaluation = nlohmann::json::object();  ///< passed through as config "evaluation"
   /// Each case writes preview.png (render/preview.h); key "render": false turns it off. Not part
   /// of the case hashes (it changes no figure).
@@ -73,7 +85,7 @@ struct Experiment {
 
 /// Parses an experiment document; `source` names it in errors.
 /// Keys: name, description, n_points, noise_levels, seeds, base_config, parameter_sets, methods,
-/// robustness, evaluation, render. A parameter set / robustness option is
+/// robustness, acquisition, evaluation, render. A parameter set / robustness option is
 /// `{"name": N, "config": PATCH}`, `{"name": N, "set": {"xi": 0.01, "consolidation.radius": 3}}`
 /// (short names from parameter_paths.h or dotted paths), or a sweep
 /// `{"name": "xi", "sweep": {"param": "xi" | "path": "consolidation.denoise.xi", "values": [...]}}`

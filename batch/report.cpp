@@ -114,19 +114,21 @@ struct PaperRow {
   std::vector<std::string> reconstructions;  ///< the first one with records is used per column
 };
 
-/// Is `r` in the paper layouts: the reference parameter set, no perturbation.
-bool in_paper_layout(const Rec& r) {
-  return r.set == "default" && (r.robustness.empty() || r.robustness == "none");
+/// Is `r` in the paper layouts: the reference parameter set, no perturbation (`variant` empty), or
+/// the robustness / acquisition variant `variant`.
+bool in_paper_layout(const Rec& r, const std::string& variant = "") {
+  if (r.set != "default") return false;
+  return variant.empty() ? r.robustness.empty() || r.robustness == "none" : r.robustness == variant;
 }
 
 /// tab:quantitative_noisefree: per noise level, rows = reconstruction methods, columns = the
 /// consolidation methods for each of CD x1e4, F1, NC, ECD x1e2, EF1, plus the GT-vs-GT ceiling.
 json paper_noisefree_tables(const std::vector<Rec>& recs, const std::vector<double>& noises, std::size_t n_models,
-                            std::ostringstream& md) {
+                            std::ostringstream& md, const std::string& variant = "") {
   std::vector<const Rec*> sel;
   std::set<std::string> combos;
   for (const Rec& r : recs)
-    if (in_paper_layout(r)) {
+    if (in_paper_layout(r, variant)) {
       sel.push_back(&r);
       combos.insert(r.method());
     }
@@ -162,7 +164,7 @@ json paper_noisefree_tables(const std::vector<Rec>& recs, const std::vector<doub
   };
   const double scale[] = {1e4, 1, 1, 1e2, 1};
   const char* const names[] = {"CD x1e4", "F1", "NC", "ECD x1e2", "EF1"};
-  const auto keep_layout = [](const Rec& r) { return in_paper_layout(r); };
+  const auto keep_layout = [&](const Rec& r) { return in_paper_layout(r, variant); };
   json ceiling = json::object();
   std::vector<std::string> ceiling_cells;
   for (std::size_t i = 0; i < 5; ++i) {
@@ -172,8 +174,10 @@ json paper_noisefree_tables(const std::vector<Rec>& recs, const std::vector<doub
   }
   json out = {{"consolidations", json::array()}, {"ceiling", ceiling}, {"by_noise", json::array()}};
   for (const auto& c : cols) out["consolidations"].push_back({{"method", c.first}, {"label", c.second}});
-  md << "\n## Reconstruction x consolidation (paper layout, tab:quantitative_noisefree)\n\n"
-        "Parameter set \"default\", no perturbation. Columns per metric: ";
+  md << "\n## Reconstruction x consolidation (paper layout, tab:quantitative_noisefree"
+     << (variant.empty() ? std::string() : ", variant " + variant) << ")\n\n"
+        "Parameter set \"default\", "
+     << (variant.empty() ? std::string("no perturbation") : "inputs of variant " + variant) << ". Columns per metric: ";
   for (std::size_t j = 0; j < cols.size(); ++j)
     md << (j ? ", " : "") << cols[j].second << " = " << (cols[j].first == "none" ? "none (raw input)" : cols[j].first);
   md << ". Row RVD/RPD: `rpd` where the consolidation has it (ours), else `rvd` (the baselines give no edge "
@@ -197,7 +201,7 @@ json paper_noisefree_tables(const std::vector<Rec>& recs, const std::vector<doub
           Agg a;
           if (!rc.empty())
             a = aggregate(recs, [&](const Rec& r) {
-              return in_paper_layout(r) && r.consolidation == c.first && r.reconstruction == rc && r.noise == nz;
+              return in_paper_layout(r, variant) && r.consolidation == c.first && r.reconstruction == rc && r.noise == nz;
             }, kReconMetrics[i], false);
           row_any = row_any || a.mean.has_value();
           jm[kReconMetrics[i]] = agg_json(a);
@@ -430,6 +434,21 @@ Report build_report(const std::vector<json>& records, const std::vector<std::str
 
   // ---- The paper's comparison layout (tab:quantitative_noisefree).
   summary["paper_noisefree"] = paper_noisefree_tables(recs, noises, n_models, md);
+  // ... and one per acquisition (issue 23) in the experiments' order: the comparison under each.
+  {
+    std::vector<std::pair<std::size_t, std::string>> variants;
+    for (const Rec& r : recs)
+      if (r.acquisition && r.set == "default" &&
+          std::find_if(variants.begin(), variants.end(), [&](const auto& v) { return v.second == r.robustness; }) == variants.end())
+        variants.emplace_back(r.order_robustness, r.robustness);
+    std::stable_sort(variants.begin(), variants.end());
+    json by_variant = json::object();
+    for (const auto& [order, v] : variants) {
+      json t = paper_noisefree_tables(recs, noises, n_models, md, v);
+      if (!t.is_null()) by_variant[v] = std::move(t);
+    }
+    if (!by_variant.empty()) summary["paper_noisefree_by_acquisition"] = by_variant;
+  }
 
   // ---- Ablation: each metric relative to the "default" set (tab:ablation).
   {

@@ -25,6 +25,7 @@ inline const char* const kConsMetrics[] = {"ocd", "oecd"};
 /// One case record, flattened.
 struct Rec {
   std::string id, model, set, robustness, consolidation, reconstruction, error;
+  bool acquisition = false;  ///< the case has an acquisition variant (folded into `robustness`)
   double noise = 0;
   std::uint64_t seed = 0;
   bool ok = false;
@@ -32,6 +33,7 @@ struct Rec {
   std::map<std::string, double> metrics, ceiling;
   bool has_health = false, closed_manifold = false, single_component = false;
   double components = -1, boundary_edges = -1, nonmanifold_edges = -1;  ///< -1: not recorded
+  double bridged = -1;  ///< coverage.bridged_area_fraction, -1: not recorded
   std::optional<long> genus;  ///< mesh_health.genus (empty: null or not recorded)
   /// ground_truth_topology: genus (empty unless a closed 2-manifold) and resolved components
   /// (-1: not recorded).

@@ -1,6 +1,7 @@
 #include "batch/report_detail.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <set>
 
 namespace rfeps::batch::detail {
@@ -89,10 +90,11 @@ void append_health_time_and_settings(const SectionInput& in, json& summary, std:
     std::ostringstream t;
     for (const RowKey& k : recon_rows) {
       std::size_t n = 0, closed = 0, single = 0;
-      std::vector<double> comps, boundary, nonmanifold;
+      std::vector<double> comps, boundary, nonmanifold, bridged;
       for (const Rec& r : recs) {
         if (!r.ok || !r.has_health || r.method() != k.method || r.set != k.set || r.robustness != k.robustness) continue;
         ++n;
+        if (r.bridged >= 0) bridged.push_back(r.bridged);
         closed += r.closed_manifold ? 1 : 0;
         single += r.single_component ? 1 : 0;
         if (r.components >= 0) comps.push_back(r.components);
@@ -108,20 +110,31 @@ void append_health_time_and_settings(const SectionInput& in, json& summary, std:
                       {"components", {{"median", opt_json(median(comps))}, {"max", opt_json(max_of(comps))}}},
                       {"boundary_edges", {{"median", opt_json(median(boundary))}, {"max", opt_json(max_of(boundary))}}},
                       {"nonmanifold_edges",
-                       {{"median", opt_json(median(nonmanifold))}, {"max", opt_json(max_of(nonmanifold))}}}});
+                       {{"median", opt_json(median(nonmanifold))}, {"max", opt_json(max_of(nonmanifold))}}},
+                      {"bridged_area_fraction", {{"median", opt_json(median(bridged))}, {"max", opt_json(max_of(bridged))}}}});
+      const auto percent = [](std::optional<double> v) {
+        if (!v) return std::string("-");
+        char b[32];
+        std::snprintf(b, sizeof b, "%.2f", 100 * *v);
+        return std::string(b);
+      };
       table_row(t, variant_cells(k, {std::to_string(closed) + "/" + std::to_string(n),
                                      std::to_string(single) + "/" + std::to_string(n), opt_cell(median(comps), true),
                                      opt_cell(max_of(comps), true), opt_cell(median(boundary), true),
                                      opt_cell(max_of(boundary), true), opt_cell(median(nonmanifold), true),
-                                     opt_cell(max_of(nonmanifold), true)}));
+                                     opt_cell(max_of(nonmanifold), true), percent(median(bridged)),
+                                     percent(max_of(bridged))}));
     }
     summary["mesh_health_detail"] = rows;
     if (!rows.empty()) {
       md << "\n## Mesh health per method (all noise levels)\n\n";
       table_header(md, variant_cols({"Method", "closed 2-manifold", "1 component", "components median",
                                      "components max", "boundary edges median", "boundary edges max",
-                                     "non-manifold edges median", "non-manifold edges max"}));
+                                     "non-manifold edges median", "non-manifold edges max", "bridged area % median",
+                                     "bridged area % max"}));
       md << t.str();
+      md << "\nBridged area: the share of a mesh's area whose faces are farther than 3 input spacings from every "
+            "input point (`coverage` in case.json): what a closed output spans where the input has no points.\n";
     }
   }
 

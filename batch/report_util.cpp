@@ -59,6 +59,13 @@ Rec flatten(const json& r) {
   x.seed = uint_or(p, "seed", 0);
   x.set = str_or(p, "parameter_set", "default");
   x.robustness = str_or(p, "robustness", "");
+  // An acquisition variant (issue 23) is reported along the robustness axis: its own rows in the
+  // robustness tables, and the failure gate compares with none+gd of the same acquisition.
+  if (const json* a = find(p, "acquisition"); a && a->is_object() && a->contains("name") && (*a)["name"].is_string()) {
+    const std::string acq = (*a)["name"].get<std::string>();
+    x.acquisition = true;
+    x.robustness = x.robustness.empty() || x.robustness == "none" ? acq : x.robustness + "+" + acq;
+  }
   if (const json* m = find(p, "method")) {
     x.consolidation = str_or(*m, "consolidation", "?");
     x.reconstruction = str_or(*m, "reconstruction", "?");
@@ -66,10 +73,12 @@ Rec flatten(const json& r) {
   if (const json* o = find(p, "order")) {
     x.order_model = uint_or(*o, "model", 0);
     x.order_set = uint_or(*o, "parameter_set", 0);
-    x.order_robustness = uint_or(*o, "robustness", 0);
+    x.order_robustness = uint_or(*o, "robustness", 0) * 1000 + uint_or(*o, "acquisition", 0);
     x.order_method = uint_or(*o, "method", 0);
   }
   if (const json* m = find(r, "metrics")) x.metrics = numbers_of(*m);
+  if (const json* c = find(r, "coverage"))
+    if (const json* b = find(*c, "bridged_area_fraction"); b && b->is_number()) x.bridged = b->get<double>();
   if (const json* m = find(r, "ceiling")) x.ceiling = numbers_of(*m);
   if (const json* h = find(r, "mesh_health"); h && h->is_object()) {
     x.has_health = true;

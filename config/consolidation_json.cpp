@@ -23,6 +23,8 @@ using detail::validated;
 
 using nlohmann::json;
 
+const std::vector<std::pair<std::string, pipeline::OutlierMode>> kOutlierMode = {
+    {"auto", pipeline::OutlierMode::Auto}, {"off", pipeline::OutlierMode::Off}};
 const std::vector<std::pair<std::string, pipeline::DenoiseScaling>> kScaling = {
     {"paper", pipeline::DenoiseScaling::Paper}, {"normalized", pipeline::DenoiseScaling::Normalized}};
 const std::vector<std::pair<std::string, pipeline::NormalOrientation>> kOrientation = {
@@ -98,6 +100,7 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
     s.integer("min_other_side", p.edge_points.min_other_side);
     s.number("fill_gap_length", p.edge_points.fill_gap_length);
   });
+  section(r, "outliers", [&](IO& s) { s.enumeration("mode", p.outliers.mode, kOutlierMode); });
   section(r, "perturbation", [&](IO& s) {
     s.enumeration("stage", p.perturbation.stage, kStage);
     s.number("flip_fraction", p.perturbation.flip_fraction);

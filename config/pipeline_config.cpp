@@ -51,7 +51,8 @@ PipelineConfig read_pipeline_config(const std::string& path) {
     throw InvalidInputError(path + ": not valid JSON: " + e.what());
   }
   PipelineConfig c = pipeline_config_from_json(j, path);
-  c.config_dir = std::filesystem::absolute(std::filesystem::path(path).parent_path()).lexically_normal().string();
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  c.config_dir = (parent.empty() ? std::filesystem::current_path() : std::filesystem::absolute(parent)).lexically_normal().string();
   return c;
 }
 

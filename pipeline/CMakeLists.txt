@@ -10,6 +10,7 @@ add_library(rfeps_pipeline
   edge_points.cpp
   perturb_normals.cpp
   consolidate.cpp
+  outlier_removal.cpp
   base_surface.cpp
   base_surface_cgal.cpp
   power_diagram.cpp

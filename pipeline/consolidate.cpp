@@ -38,6 +38,40 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   auto report = [&](double f) {
     if (progress && !progress(f)) throw Cancelled("consolidation cancelled");
   };
+  // Outlier removal (outlier_removal.h): the steps run on the points that pass.
+  if (params.outliers.mode == OutlierMode::Auto) {
+    const Stopwatch sw;
+    const OutlierRemovalResult o = find_outliers(cloud.P);
+    if (o.removed > 0 && cloud.size() - static_cast<Eigen::Index>(o.removed) >= params.neighbourhood.spacing_k + 1) {
+      PointCloud kept;
+      std::vector<int> rows;
+      for (Eigen::Index i = 0; i < cloud.size(); ++i)
+        if (!o.outlier[static_cast<std::size_t>(i)]) rows.push_back(static_cast<int>(i));
+      kept.P.resize(static_cast<Eigen::Index>(rows.size()), 3);
+      if (cloud.has_normals()) kept.N.resize(static_cast<Eigen::Index>(rows.size()), 3);
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        kept.P.row(static_cast<Eigen::Index>(k)) = cloud.P.row(rows[k]);
+        if (cloud.has_normals()) kept.N.row(static_cast<Eigen::Index>(k)) = cloud.N.row(rows[k]);
+      }
+      ConsolidationParams inner = params;
+      inner.outliers.mode = OutlierMode::Off;
+      const double t_outliers = sw.seconds();
+      ConsolidationResult r = consolidate(kept, inner, progress);
+      r.outliers_removed = o.removed;
+      r.outlier_threshold = o.threshold;
+      r.kept_rows = std::move(rows);
+      r.input_points = static_cast<std::size_t>(cloud.size());
+      r.times.t0 += t_outliers;
+      return r;
+    }
+    const double t_outliers = sw.seconds();
+    ConsolidationParams inner = params;
+    inner.outliers.mode = OutlierMode::Off;
+    ConsolidationResult r = consolidate(cloud, inner, progress);
+    r.outlier_threshold = o.threshold;
+    r.times.t0 += t_outliers;
+    return r;
+  }
   ConsolidationResult res;
   ConsolidationTimes& T = res.times;
   res.input_points = static_cast<std::size_t>(cloud.size());

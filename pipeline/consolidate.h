@@ -13,6 +13,7 @@
 #include "core/types.h"
 #include "pipeline/denoise.h"
 #include "pipeline/edge_points.h"
+#include "pipeline/outlier_removal.h"
 #include "pipeline/edge_zone.h"
 #include "pipeline/neighbourhood.h"
 #include "pipeline/normal_regularization.h"
@@ -35,6 +36,7 @@ struct ConsolidationParams {
   RefinePointsParams refine_points;                  ///< step 4
   EdgePointsParams edge_points;                      ///< step 5
   NormalPerturbationParams perturbation;             ///< robustness experiments (off by default)
+  OutlierRemovalParams outliers;                     ///< before step 0 (our addition, outlier_removal.h)
   /// Validates every stage's parameters (throws InvalidInputError).
   void validate() const;
 };
@@ -51,6 +53,11 @@ struct ConsolidationTimes {
 };
 
 struct ConsolidationResult {
+  /// Outlier removal (outlier_removal.h): points removed before step 0, and for each consolidated
+  /// input point its row in the input (empty when nothing was removed: row i is input row i).
+  std::size_t outliers_removed = 0;
+  double outlier_threshold = -1;  ///< the score bound used (input units); -1 when the removal is off
+  std::vector<int> kept_rows;
   /// The augmented set in the input frame: the #P consolidated input points (labels OffEdge or
   /// EdgeZone) followed by the generated edge points (label EdgePoint), with unit normals.
   PointCloud cloud;

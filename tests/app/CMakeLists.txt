@@ -1,7 +1,7 @@
 # The batch executor lives in the rfeps executable; its source is compiled into the test.
 rfeps_add_test(test_app_batch_executor
   SOURCES test_batch_executor.cpp ${PROJECT_SOURCE_DIR}/app/batch_executor.cpp ${PROJECT_SOURCE_DIR}/app/pipeline_run.cpp
-  LIBS rfeps::render rfeps::batch rfeps::external rfeps::baselines_registry rfeps::eval rfeps::config rfeps::pipeline rfeps::gt rfeps::core
+  LIBS rfeps::render rfeps::batch rfeps::external rfeps::acquisition rfeps::baselines_registry rfeps::eval rfeps::config rfeps::pipeline rfeps::gt rfeps::core
        OpenMP::OpenMP_CXX)
 
 # End-to-end run of `rfeps consolidate` (the CLI target is defined before tests/ in the top level).

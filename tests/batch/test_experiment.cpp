@@ -321,6 +321,40 @@ TEST_F(Expansion, ExternalMethodsAreNamedByTheirParametersAndHashTheirFiles) {
       {"x.json: methods[0].params: both halves are external"});
 }
 
+TEST_F(Expansion, AcquisitionVariantsAddAFolderAfterTheNoiseAndEnterTheHash) {
+  const Experiment plain = parse(R"({"noise_levels": [0.005]})");
+  const Experiment x = parse(R"({"noise_levels": [0.005], "acquisition": [
+      {"kind": "scan", "sweep": {"param": "views", "values": [3, 12]}},
+      {"name": "dirty", "kind": "scan", "views": 6, "sweep": {"param": "outliers.fraction", "values": [0.05]}},
+      {"kind": "holes", "radius": 0.05}]})");
+  ASSERT_EQ(x.acquisition.size(), 4u);
+  EXPECT_EQ(x.acquisition[0].name, "scan.views=3");
+  EXPECT_EQ(x.acquisition[1].name, "scan.views=12");
+  EXPECT_EQ(x.acquisition[2].name, "dirty.outliers.fraction=0.05");
+  EXPECT_EQ(x.acquisition[2].spec["outliers"]["fraction"], 0.05);
+  EXPECT_EQ(x.acquisition[2].spec["views"], 6);
+  EXPECT_EQ(x.acquisition[3].name, "holes");
+  EXPECT_EQ(x.acquisition[3].spec["count"], 5);  // defaults filled in (hashed)
+  const std::vector<Case> a = expand_cases(manifest(), x), b = expand_cases(manifest(), plain);
+  ASSERT_EQ(a.size(), 4 * b.size());
+  EXPECT_EQ(a[0].id, "a/noise0.005/scan.views=3/seed1/default/rfeps+rpd");
+  EXPECT_EQ(b[0].id, "a/noise0.005/seed1/default/rfeps+rpd");
+  // Without acquisition the definition has no such key (the hashes of earlier results stand).
+  EXPECT_FALSE(b[0].definition().contains("acquisition"));
+  std::set<std::string> hashes;
+  for (const Case& c : a) hashes.insert(c.hash);
+  for (const Case& c : b) hashes.insert(c.hash);
+  EXPECT_EQ(hashes.size(), a.size() + b.size());
+  // Errors name the key.
+  test::expect_error([&] { parse(R"({"acquisition": {"kind": "scan", "views": -1}})"); },
+                     {"configs/e.json: acquisition.views"});
+  test::expect_error([&] { parse(R"({"acquisition": [{"kind": "holes"}, {"kind": "holes"}]})"); },
+                     {"duplicate acquisition name 'holes'"});
+  test::expect_error([&] { parse(R"({"acquisition": {"kind": "scan", "sweep": {"values": [1]}}})"); },
+                     {"acquisition.sweep: missing key 'param'"});
+  test::expect_error([&] { parse(R"({"acquisition": []})"); }, {"acquisition: empty list"});
+}
+
 TEST_F(Expansion, DuplicateIdsAreRejected) {
   Experiment x = parse(R"({"noise_levels": [0.1]})");
   x.noise_levels.push_back(0.1);  // bypasses the parser's duplicate check
