@@ -20,7 +20,11 @@ man="$src/configs/datasets/smoke.json"; cfg="$src/configs/experiments/smoke.json
 
 # Without --submit: scripts and the command to submit them, nothing queued.
 ( cd "$src" && "$rfeps" slurm --manifest configs/datasets/smoke.json --config configs/experiments/smoke.json \
-    --out "$work/dry" --tasks 2 ) > "$work/dry.txt" || fail "rfeps slurm without --submit"
+    --out "$work/dry" --tasks 2 --partition debug --time 30 ) > "$work/dry.txt" || fail "rfeps slurm without --submit"
+grep -q '^#SBATCH --partition=debug$' "$work/dry/slurm/sweep.sbatch" || fail "partition line"
+grep -q '^#SBATCH --time=30$' "$work/dry/slurm/sweep.sbatch" || fail "time line"
+# sbatch itself accepts the script (--test-only: checks it against the cluster without queueing it).
+sbatch --test-only "$work/dry/slurm/sweep.sbatch" > "$work/testonly.txt" 2>&1 || { cat "$work/testonly.txt"; fail "sbatch --test-only"; }
 grep -q "sbatch --parsable $work/dry/slurm/sweep.sbatch" "$work/dry.txt" || fail "printed commands: $(cat "$work/dry.txt")"
 [ -z "$(squeue -h)" ] || fail "something was queued without --submit"
 grep -q -- '--shard "${SLURM_ARRAY_TASK_ID}/${SLURM_ARRAY_TASK_COUNT:-2}"' "$work/dry/slurm/sweep.sbatch" || fail "sweep.sbatch"
