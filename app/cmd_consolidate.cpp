@@ -74,6 +74,8 @@ Command add_consolidate_command(CLI::App& app) {
             s["input"] = o->in;
             s["output"] = o->out;
             s["input_points"] = r.input_points;
+            s["outliers_removed"] = r.outliers_removed;  // before step 0 (pipeline/outlier_removal.h)
+            if (r.outlier_threshold >= 0) s["outlier_threshold"] = r.outlier_threshold;
             s["output_points"] = r.cloud.size();
             s["edge_zone_points"] = r.edge_zone_points;
             s["edge_points"] = r.edge_points;

@@ -25,7 +25,10 @@ for k in ("input_points", "output_points", "edge_zone_points", "edge_points", "d
           "components", "times", "orientation", "consolidation"):
     assert k in s, "missing stats key " + k
 assert s["input_points"] == 6000
-assert s["output_points"] == 6000 + s["edge_points"]
+# Outlier removal before step 0 (none expected on these samples, but the count is reported).
+kept = 6000 - s["outliers_removed"]
+assert 0 <= s["outliers_removed"] <= 60, s["outliers_removed"]
+assert s["output_points"] == kept + s["edge_points"]
 assert s["delta"] > 0 and s["edge_zone_points"] > 0 and s["edge_points"] > 0
 for t in ("T0", "T1", "T2", "T3", "T4", "T5", "total"):
     assert s["times"][t] >= 0, t
@@ -45,7 +48,7 @@ labels = [rec.unpack_from(data, end + i * rec.size)[6] for i in range(s["output_
 assert len(data) == end + rec.size * s["output_points"]
 assert labels.count(1) == s["edge_zone_points"], "label 1 count"
 assert labels.count(2) == s["edge_points"], "label 2 count"
-assert all(l == 2 for l in labels[6000:]), "generated points are appended with label 2"
+assert all(l == 2 for l in labels[kept:]), "generated points are appended with label 2"
 for i in range(0, s["output_points"], 97):
     x, y, z, nx, ny, nz, l = rec.unpack_from(data, end + i * rec.size)
     assert abs(nx * nx + ny * ny + nz * nz - 1) < 1e-9, "unit normals"

@@ -344,9 +344,9 @@ TEST(Report, ComparisonTablesInThePaperLayouts) {
   EXPECT_DOUBLE_EQ(tc[2]["median_s"].get<double>(), 7.0);
 
   // Mesh health per method: gd never closed, components 2 or 3 (median 2.5), boundary 4 / 8.
-  expect_contains(md, "| none+gd | default | 0/4 | 0/4 | 2.500 | 3 | 6 | 8 | 0 | 0 |");
-  expect_contains(md, "| rimls+rimls | default | 2/4 | 4/4 | 1 | 1 | 0 | 0 | 3 | 6 |");
-  expect_contains(md, "| rfeps+rpd | default | 4/4 | 4/4 | 1 | 1 | 0 | 0 | 0 | 0 |");
+  expect_contains(md, "| none+gd | default | 0/4 | 0/4 | 2.500 | 3 | 6 | 8 | 0 | 0 | - | - |");
+  expect_contains(md, "| rimls+rimls | default | 2/4 | 4/4 | 1 | 1 | 0 | 0 | 3 | 6 | - | - |");
+  expect_contains(md, "| rfeps+rpd | default | 4/4 | 4/4 | 1 | 1 | 0 | 0 | 0 | 0 | - | - |");
   const json& hd = rep.summary["mesh_health_detail"];
   ASSERT_EQ(hd.size(), 17u);
   EXPECT_EQ(hd[0]["method"], "none+gd");
