@@ -25,7 +25,10 @@ inline ConsolidationFigures run_consolidation(const AnalyticShape& shape, std::s
   ConsolidationFigures f;
   f.result = pipeline::consolidate(in, params);
   const auto& r = f.result;
-  const Eigen::Index np = in.P.rows();
+  // The input points that reached step 0 (outlier removal, pipeline/outlier_removal.h, may drop a
+  // few): consolidated row i is input row row_of(i).
+  const Eigen::Index np = in.P.rows() - static_cast<Eigen::Index>(r.outliers_removed);
+  const auto row_of = [&](Eigen::Index i) { return r.kept_rows.empty() ? i : static_cast<Eigen::Index>(r.kept_rows[i]); };
   const Points E = r.cloud.P.bottomRows(r.cloud.P.rows() - np);
   std::size_t within = 0;
   for (Eigen::Index i = 0; i < E.rows(); ++i) within += distance_to_edges(s.shape, E.row(i).transpose()) <= 0.1 * r.delta;
@@ -36,10 +39,11 @@ inline ConsolidationFigures run_consolidation(const AnalyticShape& shape, std::s
   f.msd_out = mean_squared_distance(s.shape, r.cloud.P, 0, np);
   std::size_t agree = 0, counted = 0, tp = 0, fp = 0, fn = 0;
   for (Eigen::Index i = 0; i < np; ++i) {
-    const double t = distance_to_edges(s.shape, s.cloud.P.row(i).transpose());
+    const Eigen::Index k = row_of(i);
+    const double t = distance_to_edges(s.shape, s.cloud.P.row(k).transpose());
     if (t > r.radius) {
       ++counted;
-      agree += r.step1_normals.row(i).dot(s.cloud.N.row(i)) > 0;
+      agree += r.step1_normals.row(i).dot(s.cloud.N.row(k)) > 0;
     }
     const bool truth = t <= r.radius, got = r.cloud.labels[static_cast<std::size_t>(i)] == 1;
     tp += truth && got;
