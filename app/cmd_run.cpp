@@ -44,9 +44,20 @@ void print_summary(const nlohmann::json& r, const std::string& dir) {
     std::cout << "  consolidation: " << r["consolidation"]["input_points"] << " points, "
               << r["consolidation"]["edge_zone_points"] << " in the edge zone, "
               << r["consolidation"]["edge_points"] << " edge points added\n";
+  if (r.contains("consolidation") && r["consolidation"].value("outliers_removed", std::size_t(0)) > 0)
+    std::cout << "  outliers removed before step 1: " << r["consolidation"]["outliers_removed"] << "\n";
   if (r.contains("reconstruction") && r["reconstruction"].contains("valid"))
     std::cout << "  mesh: " << (r["reconstruction"]["valid"].get<bool>() ? "closed 2-manifold, outward" : "NOT a valid closed 2-manifold")
               << ", " << r["reconstruction"]["feature_lines"] << " feature lines\n";
+  // Bridged area (needs no ground truth): what the mesh spans where the input has no points.
+  if (r.contains("coverage") && r["coverage"]["bridged_area_fraction"].is_number()) {
+    const double b = r["coverage"]["bridged_area_fraction"].get<double>();
+    std::cout << "  coverage: " << fmt(100 * b, 2) << "% of the mesh area is farther than " << kBridgedDistance
+              << " spacings from every input point\n";
+    if (b > kBridgedWarning)
+      std::cerr << "rfeps: warning: " << fmt(100 * b, 1) << "% of the mesh spans regions without input points (unseen "
+                << "sides or holes in the data, or a reconstruction that left the points); look at preview.png\n";
+  }
   if (r.contains("metrics")) {
     const auto& m = r["metrics"];
     auto g = [&](const nlohmann::json& o, const char* k, double scale) {

@@ -25,6 +25,10 @@ nlohmann::json orientation_stats(const pipeline::ConsolidationResult& r);
 /// Faces farther than this many input spacings (delta, footnote 1) from every input point are
 /// "bridged": the output spans a region the input has no points in.
 inline constexpr double kBridgedDistance = 3.0;
+/// `rfeps run` warns above this bridged share: on the 56 area-uniform cases of
+/// results/paper_defaults_builtin_cgal4 every output stays below 0.5% except rotor at 1% noise (19.9%,
+/// CD x1e4 30.9); scans from 3 views bridge 5.6% on average (results/acquisition_builtin_cgal4).
+inline constexpr double kBridgedWarning = 0.05;
 /// {"bridged_area_fraction": share of the mesh's area whose faces have their centroid farther than
 /// kBridgedDistance x delta from every input point, "delta", "distance_delta"} (null fraction for an
 /// empty mesh). Every report carries it as `coverage` (issue 23).

@@ -51,4 +51,16 @@ assert s["input"]["points"] == 3000 and s["input"]["msd"] < 1e-20, s["input"]  #
 assert s["consolidated"]["points"] == 3000 and 0 <= s["consolidated"]["flipped"] <= 1, s["consolidated"]
 assert s["base_surface"]["cd"] > 0 and 0 <= s["base_surface"]["far_fraction"] <= 1, s["base_surface"]
 PY
+# Coverage (no ground truth needed): a one-view scan of the block leaves its back unseen, the closed mesh
+# bridges it, and `rfeps run` says so on stderr; the report has the share.
+"$rfeps" shapes --name block --out "$dir/block.ply" > /dev/null
+"$rfeps" sample --mesh "$dir/block.ply" --n 6000 --acquisition '{"kind": "scan", "views": 1}' --no-normals \
+  --out "$dir/scan1.ply" > /dev/null
+"$rfeps" run --in "$dir/scan1.ply" --out "$dir/scan1" --no-preview > "$dir/scan1.txt" 2> "$dir/scan1.err" || fail "one-view scan"
+grep -q "rfeps: warning: .*% of the mesh spans regions without input points" "$dir/scan1.err" || fail "no coverage warning: $(cat "$dir/scan1.err")"
+python3 - "$dir/scan1/report.json" <<'PY' || fail "coverage of the one-view scan"
+import json, sys
+c = json.load(open(sys.argv[1]))["coverage"]
+assert 0.3 < c["bridged_area_fraction"] < 0.9 and c["distance_delta"] == 3 and c["delta"] > 0, c
+PY
 echo "cli_run: OK"
