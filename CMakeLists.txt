@@ -56,8 +56,8 @@ target_include_directories(rfeps_options INTERFACE ${PROJECT_SOURCE_DIR})
 add_subdirectory(core)      # rfeps::core      types, kd-tree, spacing, normalization, I/O
 add_subdirectory(gt)        # rfeps::gt        built-in CAD shapes, feature curves, sampling, noise
 add_subdirectory(eval)      # rfeps::eval      closest points (Embree), metrics, mesh health, reports
-add_subdirectory(acquisition) # rfeps::acquisition virtual scans, outliers, uneven density, holes (issue 23)
 add_subdirectory(render)    # rfeps::render    headless pictures: Embree ray casting, PNG (libstb)
+add_subdirectory(acquisition) # rfeps::acquisition virtual scans, outliers, uneven density, holes (issue 23)
 add_subdirectory(pipeline)  # rfeps::pipeline  the paper's steps: consolidation (1-5), reconstruction (6-7)
 add_subdirectory(baselines) # rfeps::baselines competitor methods (EAR, RIMLS, greedy Delaunay)
 add_subdirectory(config)    # rfeps::config    JSON <-> Params (one place)

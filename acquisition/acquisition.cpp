@@ -3,6 +3,7 @@
 #include "core/errors.h"
 #include "core/random.h"
 #include "gt/sampling.h"
+#include "render/raycast.h"
 
 #include <Eigen/Geometry>
 
@@ -173,7 +174,7 @@ struct ScanHit {
 
 // One pass of the scanner at `res` x `res` rays per view; the kept hits (after dropout, noise and
 // misregistration).
-std::vector<ScanHit> scan_pass(const TriangleMesh& mesh, const RayCaster& caster, const ScanParams& sp, const Frame& fr,
+std::vector<ScanHit> scan_pass(const TriangleMesh& mesh, const render::RayCaster& caster, const ScanParams& sp, const Frame& fr,
                                int res, std::uint64_t seed, json* stats) {
   const std::vector<Eigen::Vector3d> dirs = sp.viewpoints.empty() ? sphere_directions(sp.views) : sp.viewpoints;
   const int K = static_cast<int>(dirs.size());
@@ -196,7 +197,7 @@ std::vector<ScanHit> scan_pass(const TriangleMesh& mesh, const RayCaster& caster
         D.row(i) = (-w + sx * right + sy * up).normalized().transpose();
       }
   }
-  const RayHits h = caster.first_hits(O, D);
+  const render::RayHits h = caster.first_hits(O, D);
   // Per-view rigid misregistration about the bounding-box centre.
   std::vector<Eigen::Matrix3d> R(K, Eigen::Matrix3d::Identity());
   std::vector<Eigen::Vector3d> T(K, Eigen::Vector3d::Zero());
@@ -258,7 +259,8 @@ AcquiredCloud scan(const TriangleMesh& mesh, std::size_t n, const ScanParams& sp
   // A pilot pass at 64 x 64 rays a view estimates the kept share, so that one full pass gives a
   // little more than n hits; then n of them are kept by random priority.
   const int pilot = 64;
-  const RayCaster caster(mesh);
+  // Vertices relative to the first one (as the records of results/acquisition_* were made).
+  const render::RayCaster caster(mesh, mesh.V.row(0).transpose());
   const std::vector<ScanHit> p0 = scan_pass(mesh, caster, sp, fr, pilot, seed ^ 0x70696c6f74ULL, nullptr);
   if (p0.empty()) throw InvalidInputError("acquisition: the scan sees nothing of the mesh (check viewpoints and distance)");
   const double per_ray = static_cast<double>(p0.size()) / (static_cast<double>(K) * pilot * pilot);

@@ -1,6 +1,7 @@
 #pragma once
 /// \file acquisition.h
-/// Realistic acquisition of a ground-truth mesh (issue 23): besides the area-uniform samples of
+/// Realistic acquisition of a ground-truth mesh (issue 23; the scanner casts its rays with
+/// render/raycast.h, the renderer's Embree ray caster): besides the area-uniform samples of
 /// gt/sampling.h, the point sets real scans of CAD parts are: virtual range scans from a few
 /// viewpoints (occlusion, noise along the ray growing with depth and grazing angle, dropout at
 /// grazing angles, per-view misregistration), outliers, uneven density and missing regions. Each
@@ -114,25 +115,5 @@ struct AcquiredCloud {
 /// `n` points of `mesh` acquired as `spec` says, seeded by `seed`. Throws InvalidInputError for
 /// an empty mesh, n = 0, or a scan that sees nothing.
 AcquiredCloud acquire(const TriangleMesh& mesh, std::size_t n, const AcquisitionSpec& spec, std::uint64_t seed);
-
-/// First hits of rays (Embree; scan_raycast.cpp is the only file that includes it): per ray the
-/// hit face (-1: none), the barycentric (u, v) on (V[F(f,1)], V[F(f,2)]) and the distance t.
-struct RayHits {
-  std::vector<int> face;
-  std::vector<double> u, v, t;
-};
-class RayCaster {
- public:
-  explicit RayCaster(const TriangleMesh& mesh);  ///< builds the BVH once
-  ~RayCaster();
-  RayCaster(const RayCaster&) = delete;
-  RayCaster& operator=(const RayCaster&) = delete;
-  /// OpenMP over the rays; `directions` need not be unit length (t is then in their units).
-  RayHits first_hits(const Points& origins, const Points& directions) const;
-
- private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-};
 
 }  // namespace rfeps::acquisition
