@@ -14,7 +14,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
-#include <map>
+#include <numeric>
 #include <memory>
 
 namespace rfeps::app {
@@ -76,24 +76,10 @@ Command add_slurm_command(CLI::App& app) {
 
             // How the cases fall on the tasks (the same partition the tasks compute).
             const batch::Executor ex = make_case_executor();
-            std::size_t empty = 0;
-            double max_cost = 0, total_cost = 0;
-            for (std::size_t i = 0; i < s.tasks; ++i) {
-              const std::vector<std::size_t> part = batch::shard_indices(cases, {i, s.tasks}, ex.group_key, ex.cost);
-              if (part.empty()) ++empty;
-              std::map<std::string, double> shared;
-              double own = 0;
-              for (std::size_t k : part) {
-                const batch::CaseCost c = ex.cost(cases[k]);
-                double& sh = shared[ex.group_key(cases[k])];
-                sh = std::max(sh, c.shared);
-                own += c.own;
-              }
-              double cost = own;
-              for (const auto& [key, v] : shared) cost += v;
-              max_cost = std::max(max_cost, cost);
-              total_cost += cost;
-            }
+            const batch::ShardPlan plan = batch::plan_shards(cases, s.tasks, ex.group_key, ex.cost);
+            const std::size_t empty = static_cast<std::size_t>(std::count(plan.units.begin(), plan.units.end(), 0));
+            const double max_cost = *std::max_element(plan.load.begin(), plan.load.end());
+            const double total_cost = std::accumulate(plan.load.begin(), plan.load.end(), 0.0);
             std::cout << "slurm: " << cases.size() << " cases on " << s.tasks << " tasks x " << s.cpus_per_task
                       << " CPUs; estimated " << std::fixed << std::setprecision(0) << total_cost
                       << " CPU-s in all, the longest task " << max_cost << " CPU-s"
@@ -101,8 +87,8 @@ Command add_slurm_command(CLI::App& app) {
                       << "\n  " << batch::slurm_sweep_path(s) << "\n  " << batch::slurm_report_path(s) << "\n";
             const std::string sweep = batch::slurm_sweep_path(s), report = batch::slurm_report_path(s);
             if (!o->submit) {
-              std::cout << "submit with:\n  jid=$(sbatch --parsable " << batch::shell_quote(sweep)
-                        << ") && sbatch --dependency=afterany:${jid%%;*} " << batch::shell_quote(report) << "\n";
+              std::cout << "submit with:\n  jid=$(sbatch --parsable " << shell_quote(sweep)
+                        << ") && sbatch --dependency=afterany:${jid%%;*} " << shell_quote(report) << "\n";
               return;
             }
             const std::string array_id = parse_job_id(capture_subprocess({"sbatch", "--parsable", sweep}, 120), sweep);

@@ -52,10 +52,6 @@ json orientation_stats(const pipeline::ConsolidationResult& r) {
   return o;
 }
 
-namespace {
-
-}  // namespace
-
 json bridged_area(const TriangleMesh& mesh, const Points& input) {
   json out = {{"bridged_area_fraction", nullptr}, {"distance_delta", kBridgedDistance}};
   if (mesh.F.rows() == 0 || input.rows() < 7) return out;

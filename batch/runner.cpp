@@ -44,11 +44,9 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
-std::vector<std::size_t> shard_indices(const std::vector<Case>& cases, Shard shard,
-                                       const std::function<std::string(const Case&)>& group_key, const CostFn& cost) {
-  if (shard.count == 0 || shard.index >= shard.count)
-    throw InvalidInputError("shard " + std::to_string(shard.index) + "/" + std::to_string(shard.count) +
-                            ": expected 0 <= index < count");
+ShardPlan plan_shards(const std::vector<Case>& cases, std::size_t count,
+                      const std::function<std::string(const Case&)>& group_key, const CostFn& cost) {
+  if (count == 0) throw InvalidInputError("shards: the count must be at least 1");
   std::vector<std::size_t> by_id(cases.size());
   std::iota(by_id.begin(), by_id.end(), std::size_t(0));
   std::sort(by_id.begin(), by_id.end(), [&](std::size_t x, std::size_t y) { return cases[x].id < cases[y].id; });
@@ -76,15 +74,29 @@ std::vector<std::size_t> shard_indices(const std::vector<Case>& cases, Shard sha
   std::vector<std::size_t> order(units.size());
   std::iota(order.begin(), order.end(), std::size_t(0));
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return unit_cost[a] > unit_cost[b]; });
-  std::vector<double> load(shard.count, 0.0);
-  std::vector<std::size_t> out;
+  ShardPlan plan;
+  plan.shard_of.assign(cases.size(), 0);
+  plan.load.assign(count, 0.0);
+  plan.units.assign(count, 0);
   for (const std::size_t u : order) {
     const std::size_t target =
-        static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());  // first minimum
-    load[target] += unit_cost[u];
-    if (target == shard.index) out.insert(out.end(), units[u].begin(), units[u].end());
+        static_cast<std::size_t>(std::min_element(plan.load.begin(), plan.load.end()) - plan.load.begin());  // first minimum
+    plan.load[target] += unit_cost[u];
+    ++plan.units[target];
+    for (const std::size_t k : units[u]) plan.shard_of[k] = target;
   }
-  std::sort(out.begin(), out.end());
+  return plan;
+}
+
+std::vector<std::size_t> shard_indices(const std::vector<Case>& cases, Shard shard,
+                                       const std::function<std::string(const Case&)>& group_key, const CostFn& cost) {
+  if (shard.count == 0 || shard.index >= shard.count)
+    throw InvalidInputError("shard " + std::to_string(shard.index) + "/" + std::to_string(shard.count) +
+                            ": expected 0 <= index < count");
+  const ShardPlan plan = plan_shards(cases, shard.count, group_key, cost);
+  std::vector<std::size_t> out;
+  for (std::size_t k = 0; k < cases.size(); ++k)
+    if (plan.shard_of[k] == shard.index) out.push_back(k);
   return out;
 }
 

@@ -45,6 +45,15 @@ struct CaseCost {
   double own = 1;
 };
 using CostFn = std::function<CaseCost(const Case&)>;
+/// The partition of shard_indices for all `count` shards at once: the shard of every case, and per
+/// shard its estimated cost and number of work units.
+struct ShardPlan {
+  std::vector<std::size_t> shard_of;  ///< per case of `cases`
+  std::vector<double> load;           ///< per shard: estimated cost (unit costs as below)
+  std::vector<std::size_t> units;     ///< per shard: work units
+};
+ShardPlan plan_shards(const std::vector<Case>& cases, std::size_t count,
+                      const std::function<std::string(const Case&)>& group_key = {}, const CostFn& cost = {});
 /// Positions (into `cases`, ascending) of the cases in `shard`. The cases, sorted by id, are grouped
 /// into work units by `group_key` (group_work_units; no function: one case per unit); the units
 /// are dealt to the shards by longest-processing-time-first: in order of decreasing estimated cost

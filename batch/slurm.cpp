@@ -2,6 +2,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/subprocess.h"
 
 #include <filesystem>
 #include <regex>
@@ -10,16 +11,6 @@
 namespace rfeps::batch {
 
 namespace fs = std::filesystem;
-
-std::string shell_quote(const std::string& word) {
-  const bool plain = !word.empty() && word.find_first_not_of(
-                                          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=+:,@") ==
-                                          std::string::npos;
-  if (plain) return word;
-  std::string q = "'";
-  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
 
 void validate(const SlurmOptions& o) {
   if (o.tasks == 0) throw InvalidInputError("rfeps slurm: --tasks must be at least 1");

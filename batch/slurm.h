@@ -49,7 +49,4 @@ std::string slurm_report_path(const SlurmOptions& o);
 /// Validates and writes both scripts (atomically, executable) and creates the logs folder.
 void write_slurm_scripts(const SlurmOptions& o);
 
-/// Single-quotes `word` for a POSIX shell when it needs it.
-std::string shell_quote(const std::string& word);
-
 }  // namespace rfeps::batch

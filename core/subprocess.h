@@ -44,7 +44,9 @@ std::string capture_subprocess(const std::vector<std::string>& argv, double time
 /// The last `max_bytes` bytes of a text file ("" when it does not exist), for error messages.
 std::string file_tail(const std::string& path, std::size_t max_bytes = 600);
 
-/// Joins argv for display, quoting words with spaces or quotes ('...').
+/// Single-quotes `word` for a POSIX shell unless it is made of [A-Za-z0-9_-./=+:,@] only.
+std::string shell_quote(const std::string& word);
+/// Joins argv for display (and for a shell): each word through shell_quote.
 std::string join_command(const std::vector<std::string>& argv);
 
 }  // namespace rfeps

@@ -42,9 +42,11 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   if (params.outliers.mode == OutlierMode::Auto) {
     const Stopwatch sw;
     const OutlierRemovalResult o = find_outliers(cloud.P);
-    if (o.removed > 0 && cloud.size() - static_cast<Eigen::Index>(o.removed) >= params.neighbourhood.spacing_k + 1) {
-      PointCloud kept;
-      std::vector<int> rows;
+    const bool remove =
+        o.removed > 0 && cloud.size() - static_cast<Eigen::Index>(o.removed) >= params.neighbourhood.spacing_k + 1;
+    PointCloud kept;
+    std::vector<int> rows;
+    if (remove) {
       for (Eigen::Index i = 0; i < cloud.size(); ++i)
         if (!o.outlier[static_cast<std::size_t>(i)]) rows.push_back(static_cast<int>(i));
       kept.P.resize(static_cast<Eigen::Index>(rows.size()), 3);
@@ -53,23 +55,18 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
         kept.P.row(static_cast<Eigen::Index>(k)) = cloud.P.row(rows[k]);
         if (cloud.has_normals()) kept.N.row(static_cast<Eigen::Index>(k)) = cloud.N.row(rows[k]);
       }
-      ConsolidationParams inner = params;
-      inner.outliers.mode = OutlierMode::Off;
-      const double t_outliers = sw.seconds();
-      ConsolidationResult r = consolidate(kept, inner, progress);
-      r.outliers_removed = o.removed;
-      r.outlier_threshold = o.threshold;
-      r.kept_rows = std::move(rows);
-      r.input_points = static_cast<std::size_t>(cloud.size());
-      r.times.t0 += t_outliers;
-      return r;
     }
-    const double t_outliers = sw.seconds();
     ConsolidationParams inner = params;
     inner.outliers.mode = OutlierMode::Off;
-    ConsolidationResult r = consolidate(cloud, inner, progress);
+    const double t_outliers = sw.seconds();
+    ConsolidationResult r = consolidate(remove ? kept : cloud, inner, progress);
     r.outlier_threshold = o.threshold;
     r.times.t0 += t_outliers;
+    if (remove) {
+      r.outliers_removed = o.removed;
+      r.kept_rows = std::move(rows);
+      r.input_points = static_cast<std::size_t>(cloud.size());
+    }
     return r;
   }
   ConsolidationResult res;

@@ -78,13 +78,6 @@ TEST(Slurm, WritesExecutableScriptsAndTheLogsFolder) {
   EXPECT_EQ(test::read_file(dir + "/slurm/sweep.sbatch"), slurm_sweep_script(o));
 }
 
-TEST(Slurm, ShellQuote) {
-  EXPECT_EQ(shell_quote("/a/b-c_d.json"), "/a/b-c_d.json");
-  EXPECT_EQ(shell_quote("a b"), "'a b'");
-  EXPECT_EQ(shell_quote("it's"), "'it'\\''s'");
-  EXPECT_EQ(shell_quote(""), "''");
-  EXPECT_EQ(shell_quote("$HOME"), "'$HOME'");
-}
 
 }  // namespace
 }  // namespace rfeps::batch

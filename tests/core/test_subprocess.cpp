@@ -47,6 +47,14 @@ TEST(Subprocess, ArgumentsReachTheProgramUnchangedWithoutAShell) {
   EXPECT_EQ(join_command({"printf", "a b", "x"}), "printf 'a b' x");
 }
 
+TEST(Subprocess, ShellQuote) {
+  EXPECT_EQ(shell_quote("/a/b-c_d.json"), "/a/b-c_d.json");
+  EXPECT_EQ(shell_quote("a b"), "'a b'");
+  EXPECT_EQ(shell_quote("it's"), "'it'\\''s'");
+  EXPECT_EQ(shell_quote(""), "''");
+  EXPECT_EQ(shell_quote("$HOME"), "'$HOME'");
+}
+
 TEST(Subprocess, SignalAndTimeoutKillTheWholeGroup) {
   const SubprocessResult killed = run_subprocess({"sh", "-c", "kill -9 $$"});
   EXPECT_EQ(killed.signal, SIGKILL);
