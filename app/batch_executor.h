@@ -53,7 +53,10 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// 12: outlier removal before step 0 (consolidation.outliers.mode auto, pipeline/outlier_removal.h;
 /// issue 23): removes nothing or a handful of points of area-uniform inputs (at most 0.5% of the
 /// built-in shapes at 1% noise).
-inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-12";
+/// 13: the working resolution before step 0 (neighbourhood.max_noise_ratio 0.6,
+/// pipeline/resolution.h; issue 24): dense noisy inputs run on a random subset (of the 50K-point
+/// development inputs, those whose estimate exceeds 0.6, mostly at 1% noise, keep 76% or more).
+inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-13";
 /// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
 /// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of
 /// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before.

@@ -17,6 +17,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/resource.h>
+
+#include <cstdint>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -40,10 +43,17 @@ void print_summary(const nlohmann::json& r, const std::string& dir) {
   for (const char* k : {"t1", "t2", "t3", "t4", "t5", "spr", "rpd", "repair", "eval", "total"})
     if (t.contains(k)) std::cout << ' ' << k << '=' << fmt(t[k].get<double>());
   std::cout << '\n';
+  if (r.contains("resources") && r["resources"].contains("peak_rss_bytes"))
+    std::cout << "  peak memory: " << fmt(r["resources"]["peak_rss_bytes"].get<double>() / (1024.0 * 1024.0), 0) << " MiB\n";
   if (r.contains("consolidation") && r["consolidation"].contains("edge_points"))
     std::cout << "  consolidation: " << r["consolidation"]["input_points"] << " points, "
               << r["consolidation"]["edge_zone_points"] << " in the edge zone, "
               << r["consolidation"]["edge_points"] << " edge points added\n";
+  if (r.contains("consolidation") && r["consolidation"].contains("resolution") &&
+      r["consolidation"]["resolution"]["fraction"].get<double>() < 1)
+    std::cout << "  working resolution: noise " << r["consolidation"]["resolution"]["noise_ratio"].get<double>()
+              << " spacings, the steps ran on " << r["consolidation"]["resolution"]["kept"] << " of "
+              << r["consolidation"]["input_points"] << " points (pipeline/resolution.h)\n";
   if (r.contains("consolidation") && r["consolidation"].value("outliers_removed", std::size_t(0)) > 0)
     std::cout << "  outliers removed before step 1: " << r["consolidation"]["outliers_removed"] << "\n";
   if (r.contains("reconstruction") && r["reconstruction"].contains("valid"))
@@ -73,7 +83,9 @@ void print_summary(const nlohmann::json& r, const std::string& dir) {
                 << ", NC " << g(c, "nc", 1) << ", ECD x1e2 " << g(c, "ecd", 1e2) << ", EF1 " << g(c, "ef1", 1) << '\n';
     }
   }
-  if (r.contains("gate")) {
+  if (r.contains("gate") && r["gate"].contains("skipped")) {
+    std::cout << "  failure gate: skipped (" << r["gate"]["skipped"].get<std::string>() << ")\n";
+  } else if (r.contains("gate")) {
     const auto& gate = r["gate"];
     std::cout << "  failure gate: " << (gate["failed"].get<bool>() ? "FAIL" : "pass") << " (reference none+gd: CD x1e4 "
               << fmt(gate["reference"]["cd"].get<double>() * 1e4) << ", F1 " << fmt(gate["reference"]["f1"].get<double>())
@@ -92,6 +104,7 @@ Command add_run_command(CLI::App& app) {
     double noise = 0.0;
     std::uint64_t seed = 1;
     bool no_preview = false;
+    std::string gate = "auto";
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -106,6 +119,12 @@ Command add_run_command(CLI::App& app) {
   sub->add_option("--seed", o->seed, "With --shape: sampling and noise seed")->capture_default_str();
   sub->add_option("--config", o->config, "Pipeline config JSON (configs/paper_defaults.json has every key)");
   sub->add_option("--out", o->out, "Output folder")->required();
+  sub->add_option("--gate", o->gate,
+                  "With a ground truth: the failure gate's none+gd reference (greedy Delaunay on the raw points, "
+                  "minutes on a million noisy points): auto = up to " + std::to_string(kGateAutoPoints) +
+                  " input points, on, off")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "on", "off"}));
   sub->add_flag("--no-preview", o->no_preview,
                 "Do not write preview.png (input, consolidated points, mesh with feature lines, error map)");
   return {sub, [o] {
@@ -149,16 +168,27 @@ Command add_run_command(CLI::App& app) {
               }
               write_point_cloud((fs::path(o->out) / "input.ply").string(), input);
               // The failure gate's reference first (app/gate.h says why).
-              const nlohmann::json reference = gt.mesh ? gate_reference(input, cfg, gt) : nlohmann::json();
+              const bool gate_on = gt.mesh && (o->gate == "on" || (o->gate == "auto" && input.P.rows() <= kGateAutoPoints));
+              const nlohmann::json reference = gate_on ? gate_reference(input, cfg, gt) : nlohmann::json();
               nlohmann::json report;
               try {
                 report = run_pipeline(input, cfg, gt.mesh ? &gt : nullptr, o->out);
               } catch (const InvalidInputError& e) {  // name the input the data error is about
                 throw InvalidInputError((o->in.empty() ? "--shape " + o->shape : o->in) + ": " + e.what());
               }
-              if (gt.mesh && report.contains("metrics") && report["metrics"].contains("cd"))
+              if (gate_on && report.contains("metrics") && report["metrics"].contains("cd"))
                 report["gate"] = gate_verdict(report, reference);
+              else if (gt.mesh)
+                report["gate"] = {{"skipped", o->gate == "off" ? std::string("--gate off")
+                                                               : std::to_string(input.P.rows()) + " input points > " +
+                                                                     std::to_string(kGateAutoPoints) + "; --gate on computes it"}};
               report["input"] = source;
+              {
+                // The whole process's peak resident set (issue 24's memory target; Linux: KiB).
+                struct rusage ru {};
+                if (getrusage(RUSAGE_SELF, &ru) == 0)
+                  report["resources"] = {{"peak_rss_bytes", static_cast<std::uint64_t>(ru.ru_maxrss) * 1024u}};
+              }
               report["config"] = config::pipeline_config_to_json(cfg);
               if (!o->no_preview) render::write_preview(o->out, input, gt.mesh ? &gt_mesh : nullptr);
               write_text_atomic((fs::path(o->out) / "report.json").string(), report.dump(2) + "\n");

@@ -17,6 +17,11 @@ namespace rfeps::app {
 /// CGAL's advancing front breaks some ties by handle addresses, and after the multi-threaded
 /// stages of a run the heap is laid out differently from run to run (measured on abc9 at 0.5%:
 /// CD x1e4 0.489-0.501 and once 2.10 after the pipeline, 0.491-0.492 every time before it).
+/// `rfeps run --gate auto` computes the reference up to this many input points: CGAL's advancing
+/// front on raw noisy points grows faster than linearly (block at 0.5% noise: 2.9 s at 50K, more
+/// than 4 minutes at 1M, when the whole pipeline takes 21 s).
+inline constexpr long kGateAutoPoints = 200000;
+
 nlohmann::json gate_reference(const PointCloud& input, const config::PipelineConfig& cfg, const GroundTruthRef& gt);
 
 /// The gate's verdict on `report` (a run_pipeline report with `metrics`, `ceiling`, `mesh_health`

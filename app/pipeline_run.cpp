@@ -123,6 +123,11 @@ ConsolidationStage run_consolidation(const PointCloud& input, const config::Pipe
       st.info["outliers_removed"] = r.outliers_removed;
       st.info["outlier_threshold"] = r.outlier_threshold;
     }
+    // The working resolution (pipeline/resolution.h): the points the steps ran on.
+    st.info["working_points"] = r.kept_rows.empty() ? r.input_points : r.kept_rows.size();
+    if (r.noise_ratio_wide >= 0)
+      st.info["resolution"] = {{"noise_ratio", r.noise_ratio_wide}, {"noise_sigma", r.noise_sigma_wide},
+                               {"fraction", r.resolution_fraction}, {"kept", r.resolution_kept}};
     if (cfg.consolidation.denoise.orientation == pipeline::NormalOrientation::Patches)
       st.info["orientation"] = orientation_stats(r);
     if (cfg.consolidation.denoise.max_offset_noise > 0) st.info["offsets_capped"] = r.offsets_capped;
@@ -246,7 +251,9 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     const eval::StageFigures sf(*gt->mesh);
     json stages = {{"input", sf.points(input.P, input.has_normals() ? &input.N : nullptr)}};
     // The input points that reached step 1 (all but the outliers removed before it).
-    const Eigen::Index n_in = input.P.rows() - static_cast<Eigen::Index>(stage.info.value("outliers_removed", std::size_t(0)));
+    const Eigen::Index n_in = stage.info.contains("working_points")
+                                  ? static_cast<Eigen::Index>(stage.info["working_points"].get<std::size_t>())
+                                  : input.P.rows() - static_cast<Eigen::Index>(stage.info.value("outliers_removed", std::size_t(0)));
     if (stage.step1_P.rows() == n_in) stages["step1"] = sf.points(stage.step1_P, &stage.step1_N);
     if (consolidated.has_normals()) {
       // rfeps: the input points (labels 0, 1) and the generated edge points (label 2) apart.

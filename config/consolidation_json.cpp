@@ -57,6 +57,7 @@ void visit(IO& r, pipeline::ConsolidationParams& p) {
     s.integer("spacing_k", p.neighbourhood.spacing_k);
     s.number("noisy_radius", p.neighbourhood.noisy_radius);
     s.number("noise_threshold", p.neighbourhood.noise_threshold);
+    s.number("max_noise_ratio", p.neighbourhood.max_noise_ratio);
   });
   section(r, "denoise", [&](IO& s) {
     s.number("xi", p.denoise.xi);

@@ -12,7 +12,8 @@ class KdTree;
 /// k = 6: "find the nearest six neighbors for each point ... average the 6n distance values").
 /// Throws InvalidInputError when the set has fewer than k+1 points.
 double average_spacing(const Points& P, int k = 6);
-/// The same with a prebuilt tree over P.
-double average_spacing(const KdTree& tree, int k = 6);
+/// The same with a prebuilt tree over P. `max_queries` > 0: above that many points, the mean over
+/// every ceil(#P / max_queries)-th point (an estimate for large clouds; exact below).
+double average_spacing(const KdTree& tree, int k = 6, Eigen::Index max_queries = 0);
 
 }  // namespace rfeps

@@ -11,6 +11,7 @@ add_library(rfeps_pipeline
   perturb_normals.cpp
   consolidate.cpp
   outlier_removal.cpp
+  resolution.cpp
   base_surface.cpp
   base_surface_cgal.cpp
   power_diagram.cpp

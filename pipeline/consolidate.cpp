@@ -4,6 +4,7 @@
 #include "core/normalize.h"
 #include "core/spatial_order.h"
 #include "core/stopwatch.h"
+#include "pipeline/resolution.h"
 
 #include <algorithm>
 #include <vector>
@@ -38,33 +39,68 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
   auto report = [&](double f) {
     if (progress && !progress(f)) throw Cancelled("consolidation cancelled");
   };
-  // Outlier removal (outlier_removal.h): the steps run on the points that pass.
-  if (params.outliers.mode == OutlierMode::Auto) {
+  // Before step 0 (our additions): the working resolution (resolution.h), then the outlier
+  // removal (outlier_removal.h) on the points kept; the steps run on the points that pass both.
+  const bool thin = params.neighbourhood.max_noise_ratio > 0;
+  if (thin || params.outliers.mode == OutlierMode::Auto) {
     const Stopwatch sw;
-    const OutlierRemovalResult o = find_outliers(cloud.P);
-    const bool remove =
-        o.removed > 0 && cloud.size() - static_cast<Eigen::Index>(o.removed) >= params.neighbourhood.spacing_k + 1;
-    PointCloud kept;
-    std::vector<int> rows;
-    if (remove) {
-      for (Eigen::Index i = 0; i < cloud.size(); ++i)
-        if (!o.outlier[static_cast<std::size_t>(i)]) rows.push_back(static_cast<int>(i));
-      kept.P.resize(static_cast<Eigen::Index>(rows.size()), 3);
-      if (cloud.has_normals()) kept.N.resize(static_cast<Eigen::Index>(rows.size()), 3);
+    const auto select = [](const PointCloud& from, const std::vector<int>& rows) {
+      PointCloud out;
+      out.P.resize(static_cast<Eigen::Index>(rows.size()), 3);
+      if (from.has_normals()) out.N.resize(static_cast<Eigen::Index>(rows.size()), 3);
       for (std::size_t k = 0; k < rows.size(); ++k) {
-        kept.P.row(static_cast<Eigen::Index>(k)) = cloud.P.row(rows[k]);
-        if (cloud.has_normals()) kept.N.row(static_cast<Eigen::Index>(k)) = cloud.N.row(rows[k]);
+        out.P.row(static_cast<Eigen::Index>(k)) = from.P.row(rows[k]);
+        if (from.has_normals()) out.N.row(static_cast<Eigen::Index>(k)) = from.N.row(rows[k]);
       }
+      return out;
+    };
+    ResolutionResult wr;
+    if (thin) wr = working_resolution(cloud.P, params.neighbourhood.max_noise_ratio);
+    if (thin)
+      log_info("working resolution (", sw.seconds(), " s): noise ", wr.noise.sigma, " = ", wr.ratio, " spacings (estimated on ",
+               wr.noise.sample, " points); keeping ", wr.rows.empty() ? cloud.size() : static_cast<Eigen::Index>(wr.rows.size()), " of ",
+               cloud.size(), " points");
+    PointCloud sub;
+    if (!wr.rows.empty()) sub = select(cloud, wr.rows);
+    const PointCloud& c1 = wr.rows.empty() ? cloud : sub;
+    OutlierRemovalResult o;
+    bool remove = false;
+    std::vector<int> rows;  // rows of c1 that pass
+    if (params.outliers.mode == OutlierMode::Auto) {
+      o = find_outliers(c1.P);
+      remove = o.removed > 0 && c1.size() - static_cast<Eigen::Index>(o.removed) >= params.neighbourhood.spacing_k + 1;
+      if (remove)
+        for (Eigen::Index i = 0; i < c1.size(); ++i)
+          if (!o.outlier[static_cast<std::size_t>(i)]) rows.push_back(static_cast<int>(i));
+    }
+    PointCloud kept;
+    if (remove) kept = select(c1, rows);
+    // The input rows of the points the steps see (empty: all, in order).
+    std::vector<int> input_rows;
+    if (!wr.rows.empty() && remove) {
+      input_rows.resize(rows.size());
+      for (std::size_t k = 0; k < rows.size(); ++k) input_rows[k] = wr.rows[static_cast<std::size_t>(rows[k])];
+    } else if (!wr.rows.empty()) {
+      input_rows = wr.rows;
+    } else if (remove) {
+      input_rows = rows;
     }
     ConsolidationParams inner = params;
     inner.outliers.mode = OutlierMode::Off;
-    const double t_outliers = sw.seconds();
-    ConsolidationResult r = consolidate(remove ? kept : cloud, inner, progress);
-    r.outlier_threshold = o.threshold;
-    r.times.t0 += t_outliers;
-    if (remove) {
-      r.outliers_removed = o.removed;
-      r.kept_rows = std::move(rows);
+    inner.neighbourhood.max_noise_ratio = 0;
+    const double t_pre = sw.seconds();
+    ConsolidationResult r = consolidate(remove ? kept : c1, inner, progress);
+    if (params.outliers.mode == OutlierMode::Auto) r.outlier_threshold = o.threshold;
+    r.times.t0 += t_pre;
+    if (thin) {
+      r.noise_ratio_wide = wr.ratio;
+      r.noise_sigma_wide = wr.noise.sigma;
+      r.resolution_fraction = wr.fraction;
+      r.resolution_kept = static_cast<std::size_t>(c1.size());
+    }
+    if (remove) r.outliers_removed = o.removed;
+    if (!input_rows.empty()) {
+      r.kept_rows = std::move(input_rows);
       r.input_points = static_cast<std::size_t>(cloud.size());
     }
     return r;

@@ -53,11 +53,20 @@ struct ConsolidationTimes {
 };
 
 struct ConsolidationResult {
-  /// Outlier removal (outlier_removal.h): points removed before step 0, and for each consolidated
-  /// input point its row in the input (empty when nothing was removed: row i is input row i).
+  /// Outlier removal (outlier_removal.h): points removed before step 0.
   std::size_t outliers_removed = 0;
   double outlier_threshold = -1;  ///< the score bound used (input units); -1 when the removal is off
+  /// For each consolidated input point its row in the input, when the working resolution
+  /// (resolution.h) or the outlier removal left some out (empty when every input row is used, in
+  /// order).
   std::vector<int> kept_rows;
+  /// The working resolution (resolution.h; -1 / 1 / 0 when neighbourhood.max_noise_ratio is 0):
+  /// the wide noise estimate over the spacing, the sigma (input units), the share of the input
+  /// points kept and their number (before the outlier removal).
+  double noise_ratio_wide = -1;
+  double noise_sigma_wide = -1;
+  double resolution_fraction = 1;
+  std::size_t resolution_kept = 0;
   /// The augmented set in the input frame: the #P consolidated input points (labels OffEdge or
   /// EdgeZone) followed by the generated edge points (label EdgePoint), with unit normals.
   PointCloud cloud;

@@ -20,6 +20,8 @@ void NeighbourhoodParams::validate() const {
                             std::to_string(noisy_radius));
   if (!(noise_threshold >= 0) || !std::isfinite(noise_threshold))
     throw InvalidInputError("neighbourhood.noise_threshold must be >= 0, got " + std::to_string(noise_threshold));
+  if (!(max_noise_ratio >= 0) || !std::isfinite(max_noise_ratio))
+    throw InvalidInputError("neighbourhood.max_noise_ratio must be >= 0 (0 = off), got " + std::to_string(max_noise_ratio));
 }
 
 double estimate_noise_sigma(const Points& P, const Neighbourhoods& nb) {

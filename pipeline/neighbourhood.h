@@ -41,8 +41,13 @@ struct NeighbourhoodParams {
   /// 0.42 lies between the 0.25% and 0.5% groups, the levels where r = 3 delta starts to win (see
   /// noisy_radius); there the adaptive cases gave the metrics of the fixed-radius cases.
   double noise_threshold = 0.42;
+  /// The working resolution (resolution.h, our addition; 0 = off, the paper: every point is used):
+  /// before step 0, when the noise estimated with growing balls exceeds this many spacings, the
+  /// steps run on a seeded random subset whose spacing holds the ratio. See resolution.h for the
+  /// measurements that set it.
+  double max_noise_ratio = 0.6;
   /// Throws InvalidInputError on a non-positive radius, spacing_k < 1, a
-  /// negative or non-finite noisy_radius or noise_threshold.
+  /// negative or non-finite noisy_radius, noise_threshold or max_noise_ratio.
   void validate() const;
 };
 

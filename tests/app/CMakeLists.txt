@@ -13,3 +13,8 @@ if(TARGET rfeps)
   add_test(NAME cli.run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_run.sh $<TARGET_FILE:rfeps>)
   set_tests_properties(cli.run PROPERTIES LABELS unit)
 endif()
+# Issue 24: a million points under the memory target (minutes: label long).
+if(TARGET rfeps)
+  add_test(NAME cli.run_1m COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_1m.sh $<TARGET_FILE:rfeps>)
+  set_tests_properties(cli.run_1m PROPERTIES LABELS long TIMEOUT 1800)
+endif()

@@ -50,7 +50,18 @@ for k in ("input", "step1", "consolidated", "edge_points", "base_surface"):
 assert s["input"]["points"] == 3000 and s["input"]["msd"] < 1e-20, s["input"]  # clean samples lie on the cube
 assert s["consolidated"]["points"] == 3000 and 0 <= s["consolidated"]["flipped"] <= 1, s["consolidated"]
 assert s["base_surface"]["cd"] > 0 and 0 <= s["base_surface"]["far_fraction"] <= 1, s["base_surface"]
+assert 1e6 < r["resources"]["peak_rss_bytes"] < 64e9, r["resources"]
+c = r["consolidation"]
+assert c["working_points"] == 3000 and c["resolution"]["fraction"] == 1 and c["resolution"]["kept"] == 3000, c
+assert 0 <= c["resolution"]["noise_ratio"] < 0.1, c["resolution"]  # clean
 PY
+grep -q "peak memory: [0-9]* MiB" out.txt || fail "no peak memory printed"
+# --gate off skips the reference (and says so); a bad value is refused.
+"$rfeps" run --shape cube --n 3000 --noise 0 --seed 1 --no-preview --gate off --out nogate > out.txt
+grep -q "failure gate: skipped (--gate off)" out.txt || fail "--gate off not reported: $(cat out.txt)"
+python3 -c "import json,sys; g=json.load(open('nogate/report.json'))['gate']; assert g == {'skipped': '--gate off'}, g" || fail "gate record"
+if "$rfeps" run --shape cube --n 3000 --out badgate --gate sometimes 2> err.txt; then fail "--gate sometimes accepted"; fi
+grep -q "gate" err.txt || fail "the --gate error does not name the option"
 # Coverage (no ground truth needed): a one-view scan of the block leaves its back unseen, the closed mesh
 # bridges it, and `rfeps run` says so on stderr; the report has the share.
 "$rfeps" shapes --name block --out "$dir/block.ply" > /dev/null

@@ -51,14 +51,15 @@ TEST(ConsolidationJson, DefaultsRoundTripAndOverrides) {
   EXPECT_EQ(consolidation_to_json(o)["denoise"]["patch_orientation"]["parity"]["thin_sheets"], false);
   EXPECT_EQ(consolidation_from_json(json::parse(R"({"denoise": {"orientation": "patches"}})")).denoise.orientation,
             pipeline::NormalOrientation::Patches);
-  // The whole section has the 38 keys of configs/paper_defaults.json (the settings removed in
-  // rfeps-consolidation-11 are constants now; rfeps-consolidation-12 added outliers.mode).
+  // The whole section has the 39 keys of configs/paper_defaults.json (the settings removed in
+  // rfeps-consolidation-11 are constants now; rfeps-consolidation-12 added outliers.mode,
+  // rfeps-consolidation-13 neighbourhood.max_noise_ratio).
   std::function<int(const json&)> count = [&](const json& j) {
     int c = 0;
     for (const auto& [k, v] : j.items()) c += v.is_object() ? count(v) : 1;
     return c;
   };
-  EXPECT_EQ(count(full), 38);
+  EXPECT_EQ(count(full), 39);
 }
 
 TEST(ConsolidationJson, ErrorsNameTheKeyPath) {

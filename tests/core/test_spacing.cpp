@@ -1,4 +1,5 @@
 #include "core/errors.h"
+#include "core/knn.h"
 #include "core/spacing.h"
 
 #include <gtest/gtest.h>
@@ -42,6 +43,33 @@ TEST(Spacing, SquareGridClosedForm) {
   const double interior = h * (4 + 2 * std::sqrt(2.0)) / 6.0;
   // Boundary effects are O(1/m).
   EXPECT_NEAR(average_spacing(P), interior, interior * 0.03);
+}
+
+// max_queries: exact at or below the bound; above it the mean over every stride-th point, which on
+// a cubic grid is the closed form over exactly those points.
+TEST(Spacing, StridedMeanOverEveryStrideThPoint) {
+  const double h = 0.01;
+  const int m = 20;
+  Points P(m * m * m, 3);
+  int r = 0;
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      for (int k = 0; k < m; ++k) P.row(r++) << i * h, j * h, k * h;
+  const KdTree tree(P);
+  EXPECT_EQ(average_spacing(tree, 6, m * m * m), average_spacing(tree, 6));
+  EXPECT_EQ(average_spacing(tree, 6, 0), average_spacing(tree, 6));
+  const Eigen::Index stride = 3, n = m * m * m;  // 8000 points, at most 2667 queries: every 3rd
+  double expected = 0;
+  Eigen::Index count = 0;
+  for (Eigen::Index t = 0; t * stride < n; ++t, ++count) {
+    const Eigen::Index row = t * stride;
+    const int i = static_cast<int>(row / (m * m)), j = static_cast<int>((row / m) % m), k = static_cast<int>(row % m);
+    int axis = 0;
+    for (int c : {i, j, k}) axis += (c > 0) + (c < m - 1);
+    expected += axis * h + (6 - axis) * h * std::sqrt(2.0);
+  }
+  expected /= 6.0 * static_cast<double>(count);
+  EXPECT_NEAR(average_spacing(tree, 6, 2667), expected, 1e-12);
 }
 
 TEST(Spacing, TooFewPointsThrows) {

@@ -19,6 +19,9 @@ rfeps_add_test(test_reconstruct_long
   SOURCES test_reconstruct_long.cpp
   LIBS rfeps::pipeline rfeps::gt rfeps::core
   LABELS long)
+rfeps_add_test(test_resolution
+  SOURCES test_resolution.cpp
+  LIBS rfeps::pipeline rfeps::gt rfeps::core OpenMP::OpenMP_CXX)
 rfeps_add_test(test_outlier_removal
   SOURCES test_outlier_removal.cpp
   LIBS rfeps::pipeline rfeps::acquisition rfeps::eval rfeps::gt OpenMP::OpenMP_CXX)

@@ -27,7 +27,7 @@ inline ConsolidationFigures run_consolidation(const AnalyticShape& shape, std::s
   const auto& r = f.result;
   // The input points that reached step 0 (outlier removal, pipeline/outlier_removal.h, may drop a
   // few): consolidated row i is input row row_of(i).
-  const Eigen::Index np = in.P.rows() - static_cast<Eigen::Index>(r.outliers_removed);
+  const Eigen::Index np = r.kept_rows.empty() ? in.P.rows() : static_cast<Eigen::Index>(r.kept_rows.size());
   const auto row_of = [&](Eigen::Index i) { return r.kept_rows.empty() ? i : static_cast<Eigen::Index>(r.kept_rows[i]); };
   const Points E = r.cloud.P.bottomRows(r.cloud.P.rows() - np);
   std::size_t within = 0;
