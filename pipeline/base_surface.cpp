@@ -75,6 +75,15 @@ constexpr int kStartDepth = 6;
 constexpr double kThinShare = 0.02;
 constexpr double kResolvedCells = 2.0;
 
+// The automatic depth's test points: every 4th up to 4 x kThinTestPoints points, then
+// kThinTestPoints of them. Its balls have a fixed size in cells, so they hold more points the denser
+// the cloud; testing every 4th point of a million took most of step 6 (perf: the ball queries were
+// 42% of `rfeps reconstruct` on a 1M-point consolidated block).
+constexpr Eigen::Index kThinTestPoints = 37500;
+int thin_test_stride(Eigen::Index n) {
+  return static_cast<int>(std::max<Eigen::Index>(4, (n + kThinTestPoints - 1) / kThinTestPoints));
+}
+
 // The octree's cell width at `depth` (Open3D: the bounding cube of the points, scaled by `scale`).
 double cell_width(const PointCloud& cloud, double scale, int depth) {
   const Eigen::RowVector3d ext = cloud.P.colwise().maxCoeff() - cloud.P.colwise().minCoeff();
@@ -178,7 +187,8 @@ BaseSurfaceResult base_surface(const PointCloud& cloud, const BaseSurfaceParams&
       r.depth = kStartDepth;
       const double radius = kResolvedCells * cell_width(cloud, params.scale, kStartDepth);
       for (;;) {
-        r.thin_fraction = thin_feature_fraction(cloud, kResolvedCells * cell_width(cloud, params.scale, r.depth), radius);
+        r.thin_fraction = thin_feature_fraction(cloud, kResolvedCells * cell_width(cloud, params.scale, r.depth), radius,
+                                                thin_test_stride(cloud.size()));
         if (r.thin_fraction <= kThinShare || r.depth >= 12 || cell_width(cloud, params.scale, r.depth + 1) < delta) break;
         ++r.depth;
       }
