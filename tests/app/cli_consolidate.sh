@@ -29,6 +29,10 @@ assert s["input_points"] == 6000
 kept = 6000 - s["outliers_removed"]
 assert 0 <= s["outliers_removed"] <= 60, s["outliers_removed"]
 assert s["output_points"] == kept + s["edge_points"]
+# The working resolution (pipeline/resolution.h): 6000 points of the block, far below its bound.
+assert s["working_points"] == kept, s["working_points"]
+r = s["resolution"]
+assert r["fraction"] == 1 and r["kept"] == 6000 and 0 <= r["noise_ratio"] < 0.6 and r["noise_sigma"] >= 0, r
 assert s["delta"] > 0 and s["edge_zone_points"] > 0 and s["edge_points"] > 0
 for t in ("T0", "T1", "T2", "T3", "T4", "T5", "total"):
     assert s["times"][t] >= 0, t
