@@ -9,17 +9,23 @@
 namespace rfeps {
 namespace {
 
+// An m x m x m cubic grid of spacing h, row (i m + j) m + k at (i h, j h, k h).
+Points cubic_grid(double h, int m) {
+  Points P(m * m * m, 3);
+  int r = 0;
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      for (int k = 0; k < m; ++k) P.row(r++) << i * h, j * h, k * h;
+  return P;
+}
+
 // On an infinite square grid of spacing h the six nearest neighbours are 4 at h and 2 of the 4
 // diagonal ones at h*sqrt(2) (ties broken arbitrarily): delta = h (4 + 2 sqrt 2) / 6.
 // On a cubic grid the six nearest are the 6 axis neighbours: delta = h exactly.
 TEST(Spacing, CubicGridInteriorIsExactlyH) {
   const double h = 0.01;
   const int m = 20;
-  Points P(m * m * m, 3);
-  int r = 0;
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < m; ++j)
-      for (int k = 0; k < m; ++k) P.row(r++) << i * h, j * h, k * h;
+  const Points P = cubic_grid(h, m);
   // Boundary points have fewer than 6 axis neighbours; check the closed form of the mean:
   // a point with a missing axis neighbour takes a diagonal (h sqrt 2) instead.
   double expected = 0;
@@ -50,11 +56,7 @@ TEST(Spacing, SquareGridClosedForm) {
 TEST(Spacing, StridedMeanOverEveryStrideThPoint) {
   const double h = 0.01;
   const int m = 20;
-  Points P(m * m * m, 3);
-  int r = 0;
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < m; ++j)
-      for (int k = 0; k < m; ++k) P.row(r++) << i * h, j * h, k * h;
+  const Points P = cubic_grid(h, m);
   const KdTree tree(P);
   EXPECT_EQ(average_spacing(tree, 6, m * m * m), average_spacing(tree, 6));
   EXPECT_EQ(average_spacing(tree, 6, 0), average_spacing(tree, 6));
