@@ -76,10 +76,7 @@ Command add_consolidate_command(CLI::App& app) {
             s["input_points"] = r.input_points;
             s["outliers_removed"] = r.outliers_removed;  // before step 0 (pipeline/outlier_removal.h)
             if (r.outlier_threshold >= 0) s["outlier_threshold"] = r.outlier_threshold;
-            s["working_points"] = r.kept_rows.empty() ? r.input_points : r.kept_rows.size();
-            if (r.noise_ratio_wide >= 0)  // the working resolution (pipeline/resolution.h)
-              s["resolution"] = {{"noise_ratio", r.noise_ratio_wide}, {"noise_sigma", r.noise_sigma_wide},
-                                 {"fraction", r.resolution_fraction}, {"kept", r.resolution_kept}};
+            add_resolution_stats(r, s);  // the working resolution (pipeline/resolution.h)
             s["output_points"] = r.cloud.size();
             s["edge_zone_points"] = r.edge_zone_points;
             s["edge_points"] = r.edge_points;

@@ -52,6 +52,13 @@ json orientation_stats(const pipeline::ConsolidationResult& r) {
   return o;
 }
 
+void add_resolution_stats(const pipeline::ConsolidationResult& r, json& out) {
+  out["working_points"] = r.kept_rows.empty() ? r.input_points : r.kept_rows.size();
+  if (r.resolution_noise_ratio >= 0)
+    out["resolution"] = {{"noise_ratio", r.resolution_noise_ratio}, {"noise_sigma", r.resolution_noise_sigma},
+                         {"fraction", r.resolution_fraction}, {"kept", r.resolution_kept}};
+}
+
 json bridged_area(const TriangleMesh& mesh, const Points& input) {
   json out = {{"bridged_area_fraction", nullptr}, {"distance_delta", kBridgedDistance}};
   if (mesh.F.rows() == 0 || input.rows() < 7) return out;
@@ -123,11 +130,7 @@ ConsolidationStage run_consolidation(const PointCloud& input, const config::Pipe
       st.info["outliers_removed"] = r.outliers_removed;
       st.info["outlier_threshold"] = r.outlier_threshold;
     }
-    // The working resolution (pipeline/resolution.h): the points the steps ran on.
-    st.info["working_points"] = r.kept_rows.empty() ? r.input_points : r.kept_rows.size();
-    if (r.noise_ratio_wide >= 0)
-      st.info["resolution"] = {{"noise_ratio", r.noise_ratio_wide}, {"noise_sigma", r.noise_sigma_wide},
-                               {"fraction", r.resolution_fraction}, {"kept", r.resolution_kept}};
+    add_resolution_stats(r, st.info);
     if (cfg.consolidation.denoise.orientation == pipeline::NormalOrientation::Patches)
       st.info["orientation"] = orientation_stats(r);
     if (cfg.consolidation.denoise.max_offset_noise > 0) st.info["offsets_capped"] = r.offsets_capped;

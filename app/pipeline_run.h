@@ -21,6 +21,9 @@ namespace rfeps::app {
 /// {"decided_fraction", "flipped_patches", "flipped_points", "mixed_patches", "thin_points",
 /// "thin_flipped"}}, the parity object null when the ray-parity check did not run.
 nlohmann::json orientation_stats(const pipeline::ConsolidationResult& r);
+/// The working resolution's report keys (pipeline/resolution.h) into `out`: "working_points" (the
+/// points the steps ran on) and, when it ran, "resolution" {noise_ratio, noise_sigma, fraction, kept}.
+void add_resolution_stats(const pipeline::ConsolidationResult& r, nlohmann::json& out);
 
 /// Faces farther than this many input spacings (delta, footnote 1) from every input point are
 /// "bridged": the output spans a region the input has no points in.

@@ -46,12 +46,8 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
     const Stopwatch sw;
     const auto select = [](const PointCloud& from, const std::vector<int>& rows) {
       PointCloud out;
-      out.P.resize(static_cast<Eigen::Index>(rows.size()), 3);
-      if (from.has_normals()) out.N.resize(static_cast<Eigen::Index>(rows.size()), 3);
-      for (std::size_t k = 0; k < rows.size(); ++k) {
-        out.P.row(static_cast<Eigen::Index>(k)) = from.P.row(rows[k]);
-        if (from.has_normals()) out.N.row(static_cast<Eigen::Index>(k)) = from.N.row(rows[k]);
-      }
+      out.P = permute_rows(from.P, rows);
+      out.N = permute_rows(from.N, rows);  // no normals stay none
       return out;
     };
     ResolutionResult wr;
@@ -76,14 +72,11 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
     PointCloud kept;
     if (remove) kept = select(c1, rows);
     // The input rows of the points the steps see (empty: all, in order).
-    std::vector<int> input_rows;
-    if (!wr.rows.empty() && remove) {
-      input_rows.resize(rows.size());
-      for (std::size_t k = 0; k < rows.size(); ++k) input_rows[k] = wr.rows[static_cast<std::size_t>(rows[k])];
-    } else if (!wr.rows.empty()) {
-      input_rows = wr.rows;
-    } else if (remove) {
+    std::vector<int> input_rows = wr.rows;
+    if (remove) {
       input_rows = rows;
+      if (!wr.rows.empty())
+        for (int& k : input_rows) k = wr.rows[static_cast<std::size_t>(k)];
     }
     ConsolidationParams inner = params;
     inner.outliers.mode = OutlierMode::Off;
@@ -93,8 +86,8 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
     if (params.outliers.mode == OutlierMode::Auto) r.outlier_threshold = o.threshold;
     r.times.t0 += t_pre;
     if (thin) {
-      r.noise_ratio_wide = wr.ratio;
-      r.noise_sigma_wide = wr.noise.sigma;
+      r.resolution_noise_ratio = wr.ratio;
+      r.resolution_noise_sigma = wr.noise.sigma;
       r.resolution_fraction = wr.fraction;
       r.resolution_kept = static_cast<std::size_t>(c1.size());
     }

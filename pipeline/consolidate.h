@@ -61,10 +61,10 @@ struct ConsolidationResult {
   /// order).
   std::vector<int> kept_rows;
   /// The working resolution (resolution.h; -1 / 1 / 0 when neighbourhood.max_noise_ratio is 0):
-  /// the wide noise estimate over the spacing, the sigma (input units), the share of the input
-  /// points kept and their number (before the outlier removal).
-  double noise_ratio_wide = -1;
-  double noise_sigma_wide = -1;
+  /// the noise estimate over the spacing, the sigma (input units), the share of the input points
+  /// kept and their number (before the outlier removal).
+  double resolution_noise_ratio = -1;
+  double resolution_noise_sigma = -1;
   double resolution_fraction = 1;
   std::size_t resolution_kept = 0;
   /// The augmented set in the input frame: the #P consolidated input points (labels OffEdge or

@@ -4,6 +4,7 @@
 #include "core/knn.h"
 #include "core/random.h"
 #include "core/spacing.h"
+#include "core/spatial_order.h"
 #include "pipeline/neighbourhood.h"
 
 #include <algorithm>
@@ -43,8 +44,7 @@ NoiseEstimate estimate_noise_calibrated(const Points& P) {
   if (subset) {
     const std::vector<int> rows =
         hashed_subset(n, static_cast<double>(kCalibratedPoints) / static_cast<double>(n), 1);
-    S.resize(static_cast<Eigen::Index>(rows.size()), 3);
-    for (std::size_t k = 0; k < rows.size(); ++k) S.row(static_cast<Eigen::Index>(k)) = P.row(rows[k]);
+    S = permute_rows(P, rows);
   }
   const Points& Q = subset ? S : P;
   out.sample = static_cast<std::size_t>(Q.rows());
@@ -74,9 +74,7 @@ ResolutionResult working_resolution(const Points& P, double max_noise_ratio) {
     fraction *= std::pow(max_noise_ratio / ratio, 2.0);
     res.rows = hashed_subset(P.rows(), fraction, 0);
     if (res.rows.size() < 7) break;
-    Points S(static_cast<Eigen::Index>(res.rows.size()), 3);
-    for (std::size_t k = 0; k < res.rows.size(); ++k) S.row(static_cast<Eigen::Index>(k)) = P.row(res.rows[k]);
-    ratio = res.noise.sigma / spacing_of(KdTree(S));
+    ratio = res.noise.sigma / spacing_of(KdTree(permute_rows(P, res.rows)));
   }
   res.fraction = fraction;
   if (res.rows.size() < 7) {  // too few to go on: keep all

@@ -120,7 +120,7 @@ TEST(Resolution, ConsolidationRunsOnTheKeptRows) {
   in.P = s.P;
   const ConsolidationResult r = consolidate(in, ConsolidationParams{});
   ASSERT_LT(r.resolution_fraction, 1.0);
-  EXPECT_GT(r.noise_ratio_wide, ConsolidationParams{}.neighbourhood.max_noise_ratio);
+  EXPECT_GT(r.resolution_noise_ratio, ConsolidationParams{}.neighbourhood.max_noise_ratio);
   EXPECT_EQ(r.input_points, 150000u);
   ASSERT_FALSE(r.kept_rows.empty());
   EXPECT_EQ(r.kept_rows.size(), r.resolution_kept - r.outliers_removed);
@@ -141,7 +141,7 @@ TEST(Resolution, ConsolidationRunsOnTheKeptRows) {
   small.P = in.P.topRows(3000);
   const ConsolidationResult all = consolidate(small, off);
   EXPECT_TRUE(all.kept_rows.empty());
-  EXPECT_EQ(all.noise_ratio_wide, -1.0);
+  EXPECT_EQ(all.resolution_noise_ratio, -1.0);
 }
 
 }  // namespace
