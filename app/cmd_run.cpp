@@ -40,7 +40,7 @@ void print_summary(const nlohmann::json& r, const std::string& dir) {
   std::cout << "rfeps run -> " << dir << '\n';
   const auto& t = r["times"];
   std::cout << "  times (s):";
-  for (const char* k : {"t1", "t2", "t3", "t4", "t5", "spr", "rpd", "repair", "eval", "total"})
+  for (const char* k : {"t0", "t1", "t2", "t3", "t4", "t5", "spr", "rpd", "repair", "eval", "total"})
     if (t.contains(k)) std::cout << ' ' << k << '=' << fmt(t[k].get<double>());
   std::cout << '\n';
   if (r.contains("resources") && r["resources"].contains("peak_rss_bytes"))

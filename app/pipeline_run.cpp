@@ -63,7 +63,9 @@ json bridged_area(const TriangleMesh& mesh, const Points& input) {
   json out = {{"bridged_area_fraction", nullptr}, {"distance_delta", kBridgedDistance}};
   if (mesh.F.rows() == 0 || input.rows() < 7) return out;
   const KdTree tree(input);
-  const double delta = average_spacing(tree);
+  // The mean spacing over at most kBridgedSpacingQueries evenly strided points (all of them up to
+  // that count): on a 10M-point scan the full mean took longer than the whole pipeline.
+  const double delta = average_spacing(tree, 6, kBridgedSpacingQueries);
   const double far = kBridgedDistance * delta;
   double total = 0, bridged = 0;
   std::vector<double> area(static_cast<std::size_t>(mesh.F.rows())), dist(static_cast<std::size_t>(mesh.F.rows()));

@@ -28,6 +28,8 @@ void add_resolution_stats(const pipeline::ConsolidationResult& r, nlohmann::json
 /// Faces farther than this many input spacings (delta, footnote 1) from every input point are
 /// "bridged": the output spans a region the input has no points in.
 inline constexpr double kBridgedDistance = 3.0;
+/// Its spacing is the mean over at most this many evenly strided input points.
+inline constexpr Eigen::Index kBridgedSpacingQueries = 100000;
 /// `rfeps run` warns above this bridged share: on the 56 area-uniform cases of
 /// results/paper_defaults_builtin_cgal4 every output stays below 0.5% except rotor at 1% noise (19.9%,
 /// CD x1e4 30.9); scans from 3 views bridge 5.6% on average (results/acquisition_builtin_cgal4).
