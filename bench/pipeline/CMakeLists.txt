@@ -15,3 +15,10 @@ target_link_libraries(rfeps_bench_paper_table PRIVATE rfeps::config rfeps::pipel
 # Where the inaccurate edge points and the coverage gaps of steps 3-5 come from (diagnostics).
 add_executable(edge_diagnostics edge_diagnostics.cpp)
 target_link_libraries(edge_diagnostics PRIVATE rfeps::config rfeps::pipeline rfeps::gt)
+# Issue 24: the per-stage memory benchmark (its counters and scripts/bench_memory.py); the script
+# lives with the other CLI tests.
+if(RFEPS_BUILD_TESTS)
+  add_test(NAME bench.memory COMMAND bash ${PROJECT_SOURCE_DIR}/tests/app/bench_memory.sh
+           $<TARGET_FILE:rfeps_bench_paper_table> ${PROJECT_SOURCE_DIR}/scripts)
+  set_tests_properties(bench.memory PROPERTIES LABELS unit)
+endif()

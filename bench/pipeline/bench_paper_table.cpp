@@ -10,6 +10,12 @@
 //   + repair (step 7, as reconstruct() times it), Total = consolidate() + reconstruct() on the raw
 //   cloud (includes step 0, the neighbourhoods, and the feature-line extraction, which no row has).
 // Wall time (UseRealTime), milliseconds. Run via scripts/bench_paper_table.sh.
+// Memory: every benchmark also reports peak_bytes (the most resident memory the stage added above
+// what the process held when it started: VmHWM, reset through /proc/self/clear_refs, minus VmRSS
+// before it) and peak_bytes_per_point (over the input points #V). The memory figures are meant for
+// RFEPS_BENCH_MEMORY=1 runs (scripts/bench_memory.sh): glibc's default allocator thresholds and
+// malloc_trim before each stage, so that a stage's allocations are not served from pages an
+// earlier stage freed but kept (which core/allocator.h's tuning does on purpose for speed).
 #include "core/allocator.h"
 #include "config/pipeline_config.h"
 #include "core/normalize.h"
@@ -21,11 +27,15 @@
 #include "pipeline/reconstruct.h"
 
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <fstream>
+#include <string>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -122,8 +132,53 @@ const StageInputs& inputs(std::size_t n) {
 
 std::size_t size_of(const benchmark::State& st) { return static_cast<std::size_t>(st.range(0)); }
 
+/// A field of /proc/self/status in bytes ("VmRSS", "VmHWM"); -1 where there is none.
+double status_bytes(const char* key) {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  const std::string prefix = std::string(key) + ":";
+  while (std::getline(f, line))
+    if (line.compare(0, prefix.size(), prefix) == 0) return 1024.0 * std::strtod(line.c_str() + prefix.size(), nullptr);
+  return -1;
+}
+
+bool memory_mode() {
+  static const bool on = [] {
+    const char* v = std::getenv("RFEPS_BENCH_MEMORY");
+    return v && std::strcmp(v, "1") == 0;
+  }();
+  return on;
+}
+
+/// Peak resident memory of one stage (see the file comment): constructed after the stage's inputs
+/// exist, it trims the heap, resets the high-water mark and records the resident size; its
+/// destructor sets the counters.
+class PeakMeter {
+ public:
+  PeakMeter(benchmark::State& st, std::size_t points) : st_(st), points_(points) {
+    malloc_trim(0);
+    std::ofstream("/proc/self/clear_refs") << "5";  // resets VmHWM to the current VmRSS (Linux >= 4.0)
+    base_ = status_bytes("VmRSS");
+  }
+  ~PeakMeter() {
+    const double hwm = status_bytes("VmHWM");
+    if (base_ < 0 || hwm < 0) return;
+    const double peak = std::max(0.0, hwm - base_);
+    st_.counters["peak_bytes"] = peak;
+    st_.counters["peak_bytes_per_point"] = peak / static_cast<double>(points_);
+  }
+  PeakMeter(const PeakMeter&) = delete;
+  PeakMeter& operator=(const PeakMeter&) = delete;
+
+ private:
+  benchmark::State& st_;
+  std::size_t points_;
+  double base_ = -1;
+};
+
 void T1_denoise(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
+  const PeakMeter meter(st, size_of(st));
   const DenoiseParams p;
   for (auto _ : st) benchmark::DoNotOptimize(denoise(s.P, s.nbr, p, s.N0));
   st.counters["lbfgs_iterations"] = s.d.iterations;  // of the cached run (same input and params)
@@ -132,6 +187,7 @@ void T1_denoise(benchmark::State& st) {
 
 void T2_edge_zone(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
+  const PeakMeter meter(st, size_of(st));
   const EdgeZoneParams p;
   for (auto _ : st) benchmark::DoNotOptimize(edge_zone(s.d.P, s.d.N, s.nbr.nb, p));
   st.counters["edge_zone"] = static_cast<double>(s.ez.count);
@@ -140,12 +196,14 @@ void T2_edge_zone(benchmark::State& st) {
 
 void T3_normal_regularization(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
+  const PeakMeter meter(st, size_of(st));
   const NormalRegularizationParams p;
   for (auto _ : st) benchmark::DoNotOptimize(regularize_normals(s.d.P, s.d.N, s.nbr.nb, s.ez.in_zone, p, s.nbr.r));
 }
 
 void T4_refine_points(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
+  const PeakMeter meter(st, size_of(st));
   const ConsolidationParams& cp = consolidation_params();
   for (auto _ : st) {
     st.PauseTiming();
@@ -162,6 +220,7 @@ void T4_refine_points(benchmark::State& st) {
 
 void T5_edge_points(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
+  const PeakMeter meter(st, size_of(st));
   const EdgePointsParams& p = consolidation_params().edge_points;
   std::size_t filled = 0;
   for (auto _ : st) {  // equa:6 and the gap filling, as consolidate() times them
@@ -175,6 +234,7 @@ void T5_edge_points(benchmark::State& st) {
 
 void SPR_base_surface(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
+  const PeakMeter meter(st, size_of(st));
   const BaseSurfaceParams p = ReconstructionParams{}.base;
   for (auto _ : st) {
     BaseSurfaceResult r = base_surface(s.consolidated, p, s.delta);
@@ -185,6 +245,7 @@ void SPR_base_surface(benchmark::State& st) {
 
 void RPD_power_diagram(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
+  const PeakMeter meter(st, size_of(st));
   const ReconstructionParams p;
   bool valid = false;
   for (auto _ : st) {  // restricted power dual + repair, as reconstruct() times rpd + repair
@@ -203,6 +264,7 @@ void RPD_power_diagram(benchmark::State& st) {
 
 void Total_pipeline(benchmark::State& st) {
   const StageInputs& s = inputs(size_of(st));
+  const PeakMeter meter(st, size_of(st));
   const ConsolidationParams& cp = consolidation_params();
   const ReconstructionParams rp;
   for (auto _ : st) {
@@ -215,7 +277,7 @@ void Total_pipeline(benchmark::State& st) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  rfeps::tune_allocator();
+  if (!memory_mode()) rfeps::tune_allocator();
   std::vector<std::int64_t> sizes = {10000, 30000, 50000, 70000, 100000};
   const char* large = std::getenv("RFEPS_BENCH_LARGE");
   if (large && std::strcmp(large, "1") == 0) sizes.insert(sizes.end(), {250000, 500000, 1000000});
@@ -236,6 +298,7 @@ int main(int argc, char** argv) {
     b->UseRealTime()->Unit(benchmark::kMillisecond);
   }
   benchmark::AddCustomContext("noise_level", std::to_string(noise_level()));
+  benchmark::AddCustomContext("memory_mode", memory_mode() ? "1" : "0");
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
