@@ -10,10 +10,10 @@
 //   + repair (step 7, as reconstruct() times it), Total = consolidate() + reconstruct() on the raw
 //   cloud (includes step 0, the neighbourhoods, and the feature-line extraction, which no row has).
 // Wall time (UseRealTime), milliseconds. Run via scripts/bench_paper_table.sh.
-// Memory: every benchmark also reports peak_bytes (the most resident memory the stage added above
+// Memory (RFEPS_BENCH_MEMORY=1 only): every benchmark also reports peak_bytes (the most resident memory the stage added above
 // what the process held when it started: VmHWM, reset through /proc/self/clear_refs, minus VmRSS
-// before it) and peak_bytes_per_point (over the input points #V). The memory figures are meant for
-// RFEPS_BENCH_MEMORY=1 runs (scripts/bench_memory.sh): glibc's default allocator thresholds and
+// before it) and peak_bytes_per_point (over the input points #V), measured (scripts/bench_memory.sh)
+// with glibc's default allocator thresholds and
 // malloc_trim before each stage, so that a stage's allocations are not served from pages an
 // earlier stage freed but kept (which core/allocator.h's tuning does on purpose for speed).
 #include "core/allocator.h"
@@ -156,6 +156,7 @@ bool memory_mode() {
 class PeakMeter {
  public:
   PeakMeter(benchmark::State& st, std::size_t points) : st_(st), points_(points) {
+    if (!memory_mode()) return;  // the runtime table's runs keep their allocator state and no counters
     malloc_trim(0);
     std::ofstream("/proc/self/clear_refs") << "5";  // resets VmHWM to the current VmRSS (Linux >= 4.0)
     base_ = status_bytes("VmRSS");
