@@ -5,16 +5,8 @@
 #   scripts/bench_memory.sh [BUILD_DIR] [extra benchmark flags...]
 # RFEPS_BENCH_NOISE / RFEPS_BENCH_CONFIG as for bench_paper_table.sh; RFEPS_BENCH_LARGE=0 stops at 100K.
 set -euo pipefail
-root="$(cd "$(dirname "$0")/.." && pwd)"
-build="${1:-$root/build}"
+. "$(dirname "$0")/bench_common.sh" "$(basename "$0")" "${1:-}"
 [ $# -gt 0 ] && shift
-exe="$build/bench/pipeline/rfeps_bench_paper_table"
-if [ ! -x "$exe" ]; then
-  echo "bench_memory.sh: $exe not found; build it with: cmake --build $build --target rfeps_bench_paper_table" >&2
-  exit 1
-fi
-out="$root/results/bench"
-mkdir -p "$out"
 RFEPS_BENCH_MEMORY=1 RFEPS_BENCH_LARGE="${RFEPS_BENCH_LARGE:-1}" "$exe" --benchmark_min_time=0.000001 \
   --benchmark_out="$out/memory.json.tmp" --benchmark_out_format=json "$@"
 mv "$out/memory.json.tmp" "$out/memory.json"

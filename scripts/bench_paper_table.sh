@@ -9,17 +9,9 @@
 # paper_table_<tag>.{json,md,png} instead of paper_table.*.
 # On a shared machine, wrap it in the build lock: flock /tmp/rfeps-build.lock scripts/bench_paper_table.sh
 set -euo pipefail
-root="$(cd "$(dirname "$0")/.." && pwd)"
-build="${1:-$root/build}"
+. "$(dirname "$0")/bench_common.sh" "$(basename "$0")" "${1:-}"
 [ $# -gt 0 ] && shift
-exe="$build/bench/pipeline/rfeps_bench_paper_table"
-if [ ! -x "$exe" ]; then
-  echo "bench_paper_table.sh: $exe not found; build it with: cmake --build $build --target rfeps_bench_paper_table" >&2
-  exit 1
-fi
-out="$root/results/bench"
 stem="paper_table${RFEPS_BENCH_TAG:+_$RFEPS_BENCH_TAG}"
-mkdir -p "$out"
 "$exe" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
   --benchmark_out="$out/$stem.json" --benchmark_out_format=json "$@"
 # The plot needs matplotlib (Debian's python3-matplotlib): use the system python if the first
