@@ -10,12 +10,12 @@
 //   + repair (step 7, as reconstruct() times it), Total = consolidate() + reconstruct() on the raw
 //   cloud (includes step 0, the neighbourhoods, and the feature-line extraction, which no row has).
 // Wall time (UseRealTime), milliseconds. Run via scripts/bench_paper_table.sh.
-// Memory (RFEPS_BENCH_MEMORY=1 only): every benchmark also reports peak_bytes (the most resident memory the stage added above
-// what the process held when it started: VmHWM, reset through /proc/self/clear_refs, minus VmRSS
-// before it) and peak_bytes_per_point (over the input points #V), measured (scripts/bench_memory.sh)
-// with glibc's default allocator thresholds and
-// malloc_trim before each stage, so that a stage's allocations are not served from pages an
-// earlier stage freed but kept (which core/allocator.h's tuning does on purpose for speed).
+// Memory (RFEPS_BENCH_MEMORY=1 only, scripts/bench_memory.sh): every benchmark also reports
+// peak_bytes, the most resident memory the stage added above what the process held before it
+// (VmHWM, reset through /proc/self/clear_refs, minus VmRSS), and peak_bytes_per_point (over #V).
+// Memory mode keeps glibc's default allocator thresholds and trims the heap before each stage, so
+// that a stage's allocations are not served from pages an earlier stage freed but kept (which
+// core/allocator.h's tuning does on purpose for speed).
 #include "core/allocator.h"
 #include "config/pipeline_config.h"
 #include "core/normalize.h"
@@ -162,8 +162,9 @@ class PeakMeter {
     base_ = status_bytes("VmRSS");
   }
   ~PeakMeter() {
+    if (base_ < 0) return;  // not in memory mode (or no /proc)
     const double hwm = status_bytes("VmHWM");
-    if (base_ < 0 || hwm < 0) return;
+    if (hwm < 0) return;
     const double peak = std::max(0.0, hwm - base_);
     st_.counters["peak_bytes"] = peak;
     st_.counters["peak_bytes_per_point"] = peak / static_cast<double>(points_);
