@@ -59,8 +59,11 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-13";
 /// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
 /// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of
-/// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before.
-inline constexpr const char* kDualRepairVersion = "dual-repair-2";
+/// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before. 3: the sheet
+/// fallback (reconstruction.sheet_fallback, pipeline/reconstruct.h; issue 20): where the noise could
+/// have merged two sheets and the oriented surface bridges more than 5% of its area, the thickened
+/// sheet's shell.
+inline constexpr const char* kDualRepairVersion = "dual-repair-3";
 /// The executor version recorded for case `c`: kExecutorVersion, plus "/" and
 /// kRfepsConsolidationVersion when `c` consolidates with rfeps, plus "/" and kDualRepairVersion
 /// when it reconstructs with rpd or rvd.

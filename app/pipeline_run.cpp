@@ -66,23 +66,7 @@ json bridged_area(const TriangleMesh& mesh, const Points& input) {
   // The mean spacing over at most kBridgedSpacingQueries evenly strided points (all of them up to
   // that count): on a 10M-point scan the full mean took longer than the whole pipeline.
   const double delta = average_spacing(tree, 6, kBridgedSpacingQueries);
-  const double far = kBridgedDistance * delta;
-  double total = 0, bridged = 0;
-  std::vector<double> area(static_cast<std::size_t>(mesh.F.rows())), dist(static_cast<std::size_t>(mesh.F.rows()));
-#pragma omp parallel for schedule(static)
-  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
-    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
-    std::vector<int> idx;
-    std::vector<double> d2;
-    tree.knn((a + b + c) / 3.0, 1, idx, d2);
-    area[static_cast<std::size_t>(f)] = 0.5 * (b - a).cross(c - a).norm();
-    dist[static_cast<std::size_t>(f)] = d2.empty() ? 0.0 : std::sqrt(d2[0]);
-  }
-  for (std::size_t f = 0; f < area.size(); ++f) {
-    total += area[f];
-    if (dist[f] > far) bridged += area[f];
-  }
-  out["bridged_area_fraction"] = total > 0 ? bridged / total : 0.0;
+  out["bridged_area_fraction"] = pipeline::bridged_area_fraction(mesh, tree, kBridgedDistance * delta);
   out["delta"] = delta;
   return out;
 }
@@ -197,6 +181,11 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
   if (rm == "rpd" || rm == "rvd") {
     pipeline::ReconstructionParams rp = cfg.reconstruction;
     if (rm == "rvd") rp.power.edge_weight = rp.power.other_weight = 0;  // the paper's RVD ablation
+    // The sheet fallback needs the noise of the points' source: the consolidation's estimate.
+    if (rp.sheet_fallback.noise_ratio < 0 && stage.info.contains("noise_sigma") && stage.info.contains("delta") &&
+        stage.info["noise_sigma"].is_number() && stage.info["delta"].is_number() &&
+        stage.info["delta"].get<double>() > 0)
+      rp.sheet_fallback.noise_ratio = stage.info["noise_sigma"].get<double>() / stage.info["delta"].get<double>();
     pipeline::ReconstructionResult r = pipeline::reconstruct(consolidated, rp);
     mesh = std::move(r.mesh);
     if (gt && gt->mesh) base_mesh = std::move(r.base_mesh);
@@ -206,7 +195,11 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     out["reconstruction"] = {{"valid", r.valid}, {"faces_changed_by_repair", r.repair.changes()},
                              {"holes_unfilled", r.repair.holes_unfilled},
                              {"holes_ear_clipped", r.repair.holes_ear_clipped}, {"feature_lines", r.features.size()},
-                             {"delta", r.delta}, {"base_depth", r.base_stats.depth}};
+                             {"delta", r.delta}, {"base_depth", r.base_stats.depth},
+                             {"bridged_fraction", r.bridged_fraction},
+                             {"noise_ratio", rp.sheet_fallback.noise_ratio},
+                             {"sheet_fallback", r.sheet_fallback},
+                             {"fallback_bridged_fraction", r.fallback_bridged_fraction}};
   } else if (rm == "spr") {
     const double delta = cfg.reconstruction.resolved_delta(consolidated.P);  // as pipeline::reconstruct
     pipeline::BaseSurfaceResult b = pipeline::base_surface(consolidated, cfg.reconstruction.base, delta);

@@ -27,7 +27,7 @@ void add_resolution_stats(const pipeline::ConsolidationResult& r, nlohmann::json
 
 /// Faces farther than this many input spacings (delta, footnote 1) from every input point are
 /// "bridged": the output spans a region the input has no points in.
-inline constexpr double kBridgedDistance = 3.0;
+inline constexpr double kBridgedDistance = pipeline::kBridgedDistance;
 /// Its spacing is the mean over at most this many evenly strided input points.
 inline constexpr Eigen::Index kBridgedSpacingQueries = 100000;
 /// `rfeps run` warns above this bridged share: on the 56 area-uniform cases of

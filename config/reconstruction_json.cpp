@@ -22,6 +22,9 @@ using nlohmann::json;
 const std::vector<std::pair<std::string, pipeline::PoissonBackend>> kBackend = {
     {"open3d", pipeline::PoissonBackend::Open3DScreened}, {"cgal", pipeline::PoissonBackend::CgalDelaunay}};
 
+const std::vector<std::pair<std::string, pipeline::SheetFallbackParams::Mode>> kSheetFallback = {
+    {"auto", pipeline::SheetFallbackParams::Mode::Auto}, {"off", pipeline::SheetFallbackParams::Mode::Off}};
+
 // Every key of the reconstruction section, once: read by ObjectReader, written by ObjectWriter.
 template <class IO>
 void visit(IO& r, pipeline::ReconstructionParams& p) {
@@ -49,6 +52,11 @@ void visit(IO& r, pipeline::ReconstructionParams& p) {
     s.boolean("fill_holes", p.repair.fill_holes);
     s.integer("max_cubic_loop_edges", p.repair.max_cubic_loop_edges);
     s.boolean("long_loops_delaunay_first", p.repair.long_loops_delaunay_first);
+  });
+  section(r, "sheet_fallback", [&](IO& s) {
+    s.enumeration("mode", p.sheet_fallback.mode, kSheetFallback);
+    s.number("max_bridged_fraction", p.sheet_fallback.max_bridged_fraction);
+    s.number("noise_ratio", p.sheet_fallback.noise_ratio);
   });
   section(r, "feature_lines", [&](IO& s) {
     s.number("dihedral_min_deg", p.features.dihedral_min_deg);

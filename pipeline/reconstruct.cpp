@@ -1,6 +1,7 @@
 #include "pipeline/reconstruct.h"
 
 #include "core/errors.h"
+#include "core/knn.h"
 #include "core/spacing.h"
 #include "core/stopwatch.h"
 
@@ -8,12 +9,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 namespace rfeps::pipeline {
 
+void SheetFallbackParams::validate() const {
+  if (!(max_bridged_fraction >= 0.0 && max_bridged_fraction <= 1.0))
+    throw InvalidInputError("reconstruction parameters: sheet_fallback.max_bridged_fraction must be in [0,1], got " +
+                            std::to_string(max_bridged_fraction));
+  if (!std::isfinite(noise_ratio))
+    throw InvalidInputError("reconstruction parameters: sheet_fallback.noise_ratio must be finite (< 0 = unknown)");
+}
+
 void ReconstructionParams::validate() const {
   base.validate();
+  sheet_fallback.validate();
   power.validate();
   repair.validate();
   features.validate();
@@ -26,6 +37,90 @@ double ReconstructionParams::resolved_delta(const Points& P) const {
   const double d = delta > 0 ? delta : average_spacing(P, 6);
   if (!(d > 0)) throw InvalidInputError("reconstruct: the point spacing is zero (all points coincide?)");
   return d;
+}
+
+namespace {
+
+/// Steps 6-7 and the repair on `cloud` with spacing `delta`, into r (mesh, vertex_index, base,
+/// dual, repair, check, times). Progress runs from `from` over `span`.
+template <class Report>
+void surface_of(const PointCloud& base_cloud, const PointCloud& cloud, const ReconstructionParams& params,
+                double delta, double from, double span, const Report& report, ReconstructionResult& r) {
+  {
+    Stopwatch sw;
+    r.base_stats = base_surface(base_cloud, params.base, delta);
+    r.base_mesh = std::move(r.base_stats.mesh);
+    r.base_stats.mesh = TriangleMesh{};
+    r.spr_seconds = sw.seconds();
+  }
+  report(from + 0.5 * span);
+  {
+    Stopwatch sw;
+    r.dual_stats = restricted_power_dual(cloud.P, cloud.labels, r.base_mesh, delta, params.power);
+    r.rpd_seconds = sw.seconds();
+  }
+  report(from + 0.8 * span);
+  {
+    Stopwatch sw;
+    TriangleMesh m;
+    m.V = cloud.P;  // the dual copied back onto the unprojected points
+    m.F = std::move(r.dual_stats.F);
+    r.dual_stats.F = Faces{};
+    if (m.F.rows() == 0)
+      throw InvalidInputError("reconstruct: the restricted dual is empty (no power-diagram edge meets the base surface)");
+    r.repair = repair_mesh(m, params.repair);
+    remove_unreferenced_vertices(m, &r.vertex_index);
+    r.mesh = std::move(m);
+    r.check = check_mesh(r.mesh);
+    r.valid = r.check.valid();
+    r.repair_seconds = sw.seconds();
+  }
+}
+
+}  // namespace
+
+int sheet_depth(const PointCloud& sheet, double scale, double offset, int oriented_depth) {
+  const double extent = (sheet.P.colwise().maxCoeff() - sheet.P.colwise().minCoeff()).maxCoeff();
+  int depth = std::max(oriented_depth, 4);
+  while (depth < kMaxSheetDepth && scale * extent / std::ldexp(1.0, depth) > offset) ++depth;
+  return depth;
+}
+
+double bridged_area_fraction(const TriangleMesh& mesh, const KdTree& points, double distance) {
+  if (mesh.F.rows() == 0 || points.size() == 0) return 0.0;
+  const auto nf = static_cast<std::size_t>(mesh.F.rows());
+  std::vector<double> area(nf), dist(nf);
+#pragma omp parallel for schedule(static)
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f) {
+    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
+    std::vector<int> idx;
+    std::vector<double> d2;
+    points.knn((a + b + c) / 3.0, 1, idx, d2);
+    area[static_cast<std::size_t>(f)] = 0.5 * (b - a).cross(c - a).norm();
+    dist[static_cast<std::size_t>(f)] = d2.empty() ? 0.0 : std::sqrt(d2[0]);
+  }
+  double total = 0, bridged = 0;  // summed in face order: independent of the thread count
+  for (std::size_t f = 0; f < nf; ++f) {
+    total += area[f];
+    if (dist[f] > distance) bridged += area[f];
+  }
+  return total > 0 ? bridged / total : 0.0;
+}
+
+PointCloud thickened_sheet(const PointCloud& cloud, double offset) {
+  const Eigen::Index n = cloud.P.rows();
+  PointCloud s;
+  s.P.resize(2 * n, 3);
+  s.N.resize(2 * n, 3);
+  s.P.topRows(n) = cloud.P + offset * cloud.N;
+  s.P.bottomRows(n) = cloud.P - offset * cloud.N;
+  s.N.topRows(n) = cloud.N;
+  s.N.bottomRows(n) = -cloud.N;
+  if (cloud.has_labels()) {
+    s.labels = cloud.labels;
+    s.labels.insert(s.labels.end(), cloud.labels.begin(), cloud.labels.end());
+  }
+  return s;
 }
 
 ReconstructionResult reconstruct(const PointCloud& cloud, const ReconstructionParams& params,
@@ -56,37 +151,41 @@ ReconstructionResult reconstruct(const PointCloud& cloud, const ReconstructionPa
 
   ReconstructionResult r;
   r.delta = params.resolved_delta(cloud.P);
+  surface_of(cloud, cloud, params, r.delta, 0.0, 0.9, report, r);
+  std::vector<std::uint8_t> labels = cloud.labels;
+  const KdTree tree(cloud.P);
+  r.bridged_fraction = bridged_area_fraction(r.mesh, tree, kBridgedDistance * r.delta);
 
-  {
-    Stopwatch sw;
-    r.base_stats = base_surface(cloud, params.base, r.delta);
-    r.base_mesh = std::move(r.base_stats.mesh);
-    r.base_stats.mesh = TriangleMesh{};
-    r.spr_seconds = sw.seconds();
-  }
-  report(0.5);
-
-  {
-    Stopwatch sw;
-    r.dual_stats = restricted_power_dual(cloud.P, cloud.labels, r.base_mesh, r.delta, params.power);
-    r.rpd_seconds = sw.seconds();
-  }
-  report(0.8);
-
-  {
-    Stopwatch sw;
-    TriangleMesh m;
-    m.V = cloud.P;  // the dual copied back onto the unprojected points
-    m.F = std::move(r.dual_stats.F);
-    r.dual_stats.F = Faces{};
-    if (m.F.rows() == 0)
-      throw InvalidInputError("reconstruct: the restricted dual is empty (no power-diagram edge meets the base surface)");
-    r.repair = repair_mesh(m, params.repair);
-    remove_unreferenced_vertices(m, &r.vertex_index);
-    r.mesh = std::move(m);
-    r.check = check_mesh(r.mesh);
-    r.valid = r.check.valid();
-    r.repair_seconds = sw.seconds();
+  if (params.sheet_fallback.mode == SheetFallbackParams::Mode::Auto &&
+      params.sheet_fallback.noise_ratio >= kMergeableNoiseRatio &&
+      r.bridged_fraction > params.sheet_fallback.max_bridged_fraction) {
+    const double e = kSheetOffset * r.delta;
+    const PointCloud sheet = thickened_sheet(cloud, e);
+    ReconstructionParams fp = params;
+    if (params.base.backend == PoissonBackend::Open3DScreened && params.base.depth == 0)
+      fp.base.depth = sheet_depth(sheet, params.base.scale, e, r.base_stats.depth);
+    ReconstructionResult f;
+    f.delta = r.delta;  // the spacing of the sheet, not of its two copies
+    try {
+      surface_of(sheet, sheet, fp, r.delta, 0.72, 0.25, report, f);
+      f.fallback_bridged_fraction = bridged_area_fraction(f.mesh, tree, kBridgedDistance * r.delta);
+    } catch (const InvalidInputError& e) {
+      log_warning("reconstruct: the sheet fallback failed (", e.what(), "); keeping the oriented surface");
+    }
+    r.fallback_bridged_fraction = f.fallback_bridged_fraction;
+    log_info("reconstruct: ", r.bridged_fraction * 100, "% of the surface farther than ", kBridgedDistance,
+             " delta from every point; the sheet fallback's ", f.fallback_bridged_fraction * 100, "%");
+    if (f.fallback_bridged_fraction >= 0 && f.fallback_bridged_fraction < r.bridged_fraction) {
+      const int n = static_cast<int>(cloud.size());
+      for (int& v : f.vertex_index) v %= n;
+      f.bridged_fraction = r.bridged_fraction;
+      f.sheet_fallback = true;
+      f.spr_seconds += r.spr_seconds;
+      f.rpd_seconds += r.rpd_seconds;
+      f.repair_seconds += r.repair_seconds;
+      r = std::move(f);
+      labels = sheet.labels;
+    }
   }
   report(0.95);
 
@@ -95,7 +194,7 @@ ReconstructionResult reconstruct(const PointCloud& cloud, const ReconstructionPa
     std::vector<char> edge(static_cast<std::size_t>(r.mesh.V.rows()), 0);
     if (cloud.has_labels())
       for (std::size_t v = 0; v < edge.size(); ++v)
-        edge[v] = cloud.labels[static_cast<std::size_t>(r.vertex_index[v])] ==
+        edge[v] = labels[static_cast<std::size_t>(r.vertex_index[v])] ==
                   static_cast<std::uint8_t>(PointLabel::EdgePoint);
     r.features = extract_feature_lines(r.mesh, edge, params.features);
     r.feature_seconds = sw.seconds();

@@ -306,3 +306,120 @@ TEST(BaseSurface, AutomaticDepthFollowsThinWalls) {
   EXPECT_EQ(f.depth, 6);
   EXPECT_EQ(f.thin_fraction, -1.0);
 }
+
+// The sheet fallback's cloud: two copies at +-offset along the normal, the second with the normal
+// reversed; the same set of oriented points whatever the signs of the input normals.
+TEST(SheetFallback, ThickenedSheetIsIndependentOfTheNormalSigns) {
+  PointCloud c;
+  c.P.resize(3, 3);
+  c.N.resize(3, 3);
+  c.P << 0, 0, 0, 1, 0, 0, 0, 1, 0;
+  c.N << 0, 0, 1, 0, 0, -1, 1, 0, 0;
+  c.labels = {0, 2, 1};
+  const PointCloud s = thickened_sheet(c, 0.25);
+  ASSERT_EQ(s.P.rows(), 6);
+  ASSERT_EQ(s.labels.size(), 6u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(s.P.row(i), c.P.row(i) + 0.25 * c.N.row(i));
+    EXPECT_EQ(s.P.row(i + 3), c.P.row(i) - 0.25 * c.N.row(i));
+    EXPECT_EQ(s.N.row(i), c.N.row(i));
+    EXPECT_EQ(s.N.row(i + 3), -c.N.row(i));
+    EXPECT_EQ(s.labels[static_cast<std::size_t>(i)], c.labels[static_cast<std::size_t>(i)]);
+    EXPECT_EQ(s.labels[static_cast<std::size_t>(i + 3)], c.labels[static_cast<std::size_t>(i)]);
+  }
+  PointCloud flipped = c;
+  flipped.N.row(1) *= -1;
+  const PointCloud t = thickened_sheet(flipped, 0.25);
+  // Row 1 and row 4 swap places; the oriented set is the same.
+  EXPECT_EQ(t.P.row(1), s.P.row(4));
+  EXPECT_EQ(t.N.row(1), s.N.row(4));
+  EXPECT_EQ(t.P.row(4), s.P.row(1));
+  EXPECT_EQ(t.N.row(4), s.N.row(1));
+}
+
+// Two triangles of areas 0.5 and 2; points at the vertices of the first only: the second's
+// centroid is about 10 from every point, so exactly 2 / 2.5 of the area is bridged at a distance
+// of 1, none at 20.
+TEST(SheetFallback, BridgedAreaFractionOfTwoTriangles) {
+  TriangleMesh m;
+  m.V.resize(6, 3);
+  m.V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 10, 2, 0, 10, 0, 2, 10;
+  m.F.resize(2, 3);
+  m.F << 0, 1, 2, 3, 4, 5;
+  const Points near = m.V.topRows(3);
+  const KdTree tree(near);
+  EXPECT_DOUBLE_EQ(bridged_area_fraction(m, tree, 1.0), 0.8);
+  EXPECT_DOUBLE_EQ(bridged_area_fraction(m, tree, 20.0), 0.0);
+  const KdTree all(m.V);
+  // With every vertex a point the centroids are 0.471 and 0.943 from the nearest one.
+  EXPECT_DOUBLE_EQ(bridged_area_fraction(m, all, 0.4), 1.0);
+  EXPECT_DOUBLE_EQ(bridged_area_fraction(m, all, 0.5), 0.8);
+  EXPECT_DOUBLE_EQ(bridged_area_fraction(m, all, 1.0), 0.0);
+  const KdTree empty(Points(0, 3));
+  EXPECT_EQ(bridged_area_fraction(m, empty, 1.0), 0.0);
+}
+
+namespace {
+/// An open box (the top face missing) sampled on its five faces with outward normals: what step 1
+/// leaves of a thin-walled cup whose two sheets merged, or of a scan that saw no top.
+PointCloud open_box(std::size_t n, double* delta) {
+  const test::AnalyticShape b = test::box(Eigen::Vector3d::Constant(-0.5), Eigen::Vector3d::Constant(0.5));
+  const gt::SurfaceSamples s = gt::sample_surface(b.mesh, n, 11);
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < s.P.rows(); ++i)
+    if (s.P(i, 2) < 0.5 - 1e-9) keep.push_back(i);
+  PointCloud c;
+  c.P.resize(static_cast<Eigen::Index>(keep.size()), 3);
+  c.N.resize(static_cast<Eigen::Index>(keep.size()), 3);
+  for (std::size_t k = 0; k < keep.size(); ++k) {
+    c.P.row(static_cast<Eigen::Index>(k)) = s.P.row(keep[k]);
+    c.N.row(static_cast<Eigen::Index>(k)) = s.N.row(keep[k]);
+  }
+  *delta = average_spacing(c.P, 6);
+  return c;
+}
+}  // namespace
+
+// The oriented surface of the open box closes the top (1/6 of the area, far from every point).
+// With a noise estimate that could have merged two sheets, the fallback's shell replaces it: closed,
+// hugging the five faces (no bridged area, a volume of about 2 e times their area, every vertex
+// e = kSheetOffset delta from the sheet). Without it (noise below half a spacing, unknown, or mode
+// off) the closed box stays, as it should for a hole in the data.
+TEST(SheetFallback, OpenSheetBecomesAShellOnlyWhenTheNoiseCouldHaveMergedTwoSheets) {
+  double delta = 0;
+  const PointCloud c = open_box(24000, &delta);
+  ReconstructionParams p;
+  p.sheet_fallback.noise_ratio = 0.3;
+  const ReconstructionResult closed = reconstruct(c, p);
+  EXPECT_FALSE(closed.sheet_fallback);
+  EXPECT_EQ(closed.fallback_bridged_fraction, -1.0);
+  EXPECT_GT(closed.bridged_fraction, 0.1);  // the lid: 1/6 of the area
+  EXPECT_LT(closed.bridged_fraction, 0.2);
+  EXPECT_NEAR(closed.check.volume, 1.0, 0.05);
+
+  p.sheet_fallback.noise_ratio = 0.6;
+  const ReconstructionResult shell = reconstruct(c, p);
+  ASSERT_TRUE(shell.sheet_fallback);
+  EXPECT_NEAR(shell.bridged_fraction, closed.bridged_fraction, 1e-12);
+  EXPECT_GE(shell.fallback_bridged_fraction, 0.0);
+  EXPECT_LT(shell.fallback_bridged_fraction, 0.01);
+  EXPECT_TRUE(shell.valid);
+  const double e = kSheetOffset * shell.delta;
+  EXPECT_GT(shell.check.volume, 0.5 * 2 * e * 5.0);
+  EXPECT_LT(shell.check.volume, 2.0 * 2 * e * 5.0);
+  ASSERT_EQ(static_cast<Eigen::Index>(shell.vertex_index.size()), shell.mesh.V.rows());
+  for (Eigen::Index v = 0; v < shell.mesh.V.rows(); ++v) {
+    const Eigen::Index i = shell.vertex_index[static_cast<std::size_t>(v)];
+    ASSERT_GE(i, 0);
+    ASSERT_LT(i, c.P.rows());
+    ASSERT_NEAR((shell.mesh.V.row(v) - c.P.row(i)).norm(), e, 1e-12);
+  }
+
+  p.sheet_fallback.mode = SheetFallbackParams::Mode::Off;
+  EXPECT_FALSE(reconstruct(c, p).sheet_fallback);
+  p.sheet_fallback.mode = SheetFallbackParams::Mode::Auto;
+  p.sheet_fallback.noise_ratio = -1;  // unknown
+  EXPECT_FALSE(reconstruct(c, p).sheet_fallback);
+  p.sheet_fallback.max_bridged_fraction = 1.5;
+  EXPECT_THROW(reconstruct(c, p), InvalidInputError);
+}
