@@ -1,6 +1,8 @@
-// `rfeps reconstruct --in CLOUD --out MESH [--config JSON]`: steps 6-7 (base surface, restricted
-// power diagram dual, repair, feature lines) on an oriented point cloud. Writes MESH, the feature
-// lines as <stem>_features.obj and statistics as <stem>_stats.json beside it.
+// `rfeps reconstruct --in CLOUD --out MESH [--config JSON] [--consolidation-stats JSON]`: steps 6-7
+// (base surface, restricted power diagram dual, repair, feature lines) on an oriented point cloud.
+// Writes MESH, the feature lines as <stem>_features.obj and statistics as <stem>_stats.json beside
+// it. With the stats of `rfeps consolidate`, the sheet fallback (pipeline/reconstruct.h) gets the
+// noise estimate it needs, so the two commands give what `rfeps run` gives.
 #include "app/commands.h"
 #include "config/reconstruction_json.h"
 #include "core/atomic_file.h"
@@ -37,6 +39,21 @@ pipeline::ReconstructionParams load_params(const std::string& path) {
   } catch (const InvalidInputError& e) {
     throw InvalidInputError(path + ": " + e.what());
   }
+}
+
+/// The noise over the spacing from the stats JSON of `rfeps consolidate` (its noise_sigma / delta).
+double noise_ratio_from_stats(const std::string& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_text_file(path));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InvalidInputError(path + ": not valid JSON: " + e.what());
+  }
+  if (!j.is_object() || !j.contains("delta") || !j["delta"].is_number() || !(j["delta"].get<double>() > 0))
+    throw InvalidInputError(path + ": not the stats of `rfeps consolidate` (no positive \"delta\")");
+  if (!j.contains("noise_sigma") || !j["noise_sigma"].is_number() || !(j["noise_sigma"].get<double>() >= 0))
+    throw InvalidInputError(path + ": has no \"noise_sigma\" (the consolidation's noise estimate was off)");
+  return j["noise_sigma"].get<double>() / j["delta"].get<double>();
 }
 
 nlohmann::json stats_json(const pipeline::ReconstructionResult& r, const pipeline::ReconstructionParams& p) {
@@ -109,7 +126,7 @@ nlohmann::json stats_json(const pipeline::ReconstructionResult& r, const pipelin
 
 Command add_reconstruct_command(CLI::App& app) {
   struct Opts {
-    std::string in, out, config, base_out;
+    std::string in, out, config, base_out, consolidation_stats;
   };
   auto o = std::make_shared<Opts>();
   CLI::App* sub = app.add_subcommand(
@@ -121,8 +138,14 @@ Command add_reconstruct_command(CLI::App& app) {
       ->required();
   sub->add_option("--config", o->config, "Config JSON (its \"reconstruction\" section is used)");
   sub->add_option("--base-out", o->base_out, "Also write the step-6 base surface (screened Poisson) to this mesh file");
+  sub->add_option("--consolidation-stats", o->consolidation_stats,
+                  "Stats JSON of `rfeps consolidate` (<stem>.stats.json): its noise estimate lets the sheet "
+                  "fallback run as in `rfeps run` (without it, or reconstruction.sheet_fallback.noise_ratio, "
+                  "the fallback is off)");
   return {sub, [o] {
-            const pipeline::ReconstructionParams params = load_params(o->config);
+            pipeline::ReconstructionParams params = load_params(o->config);
+            if (!o->consolidation_stats.empty() && params.sheet_fallback.noise_ratio < 0)
+              params.sheet_fallback.noise_ratio = noise_ratio_from_stats(o->consolidation_stats);
             const PointCloud cloud = read_point_cloud(o->in);
             if (!cloud.has_normals())
               throw InvalidInputError(o->in + ": the cloud has no normals; `rfeps reconstruct` needs oriented normals");
@@ -139,6 +162,7 @@ Command add_reconstruct_command(CLI::App& app) {
             std::cout << o->in << ": " << r.mesh.V.rows() << " vertices, " << r.mesh.F.rows() << " faces, "
                       << r.features.size() << " feature lines, SPR " << r.spr_seconds << " s, RPD "
                       << r.rpd_seconds << " s, repair changes " << r.repair.changes()
+                      << (r.sheet_fallback ? ", sheet fallback (thickened sheet)" : "")
                       << (r.valid ? "" : " (WARNING: output guarantees failed, see stats)") << " -> " << o->out
                       << '\n';
             if (!r.valid)
