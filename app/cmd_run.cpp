@@ -59,6 +59,12 @@ void print_summary(const nlohmann::json& r, const std::string& dir) {
   if (r.contains("reconstruction") && r["reconstruction"].contains("valid"))
     std::cout << "  mesh: " << (r["reconstruction"]["valid"].get<bool>() ? "closed 2-manifold, outward" : "NOT a valid closed 2-manifold")
               << ", " << r["reconstruction"]["feature_lines"] << " feature lines\n";
+  if (r.contains("reconstruction") && r["reconstruction"].value("sheet_fallback", false))
+    std::cout << "  sheet fallback: the oriented surface bridged "
+              << fmt(100 * r["reconstruction"]["bridged_fraction"].get<double>(), 1)
+              << "% of its area at a noise of " << fmt(r["reconstruction"]["noise_ratio"].get<double>(), 2)
+              << " spacings (two sheets merged?); the output is the shell around the thickened sheet "
+                 "(docs/method.md, \"the sheet fallback\")\n";
   // Bridged area (needs no ground truth): what the mesh spans where the input has no points.
   if (r.contains("coverage") && r["coverage"]["bridged_area_fraction"].is_number()) {
     const double b = r["coverage"]["bridged_area_fraction"].get<double>();

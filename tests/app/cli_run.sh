@@ -54,6 +54,10 @@ assert 1e6 < r["resources"]["peak_rss_bytes"] < 64e9, r["resources"]
 c = r["consolidation"]
 assert c["working_points"] == 3000 and c["resolution"]["fraction"] == 1 and c["resolution"]["kept"] == 3000, c
 assert 0 <= c["resolution"]["noise_ratio"] < 0.1, c["resolution"]  # clean
+# The sheet fallback's figures: the consolidation's noise ratio passed on, nothing bridged, no fallback.
+rc = r["reconstruction"]
+assert abs(rc["noise_ratio"] - c["noise_sigma"] / c["delta"]) <= 1e-12, rc
+assert rc["sheet_fallback"] is False and rc["fallback_bridged_fraction"] == -1 and 0 <= rc["bridged_fraction"] < 0.01, rc
 PY
 grep -q "peak memory: [0-9]* MiB" out.txt || fail "no peak memory printed"
 # --gate off skips the reference (and says so); a bad value is refused.
