@@ -4,11 +4,7 @@
 # beside it with the counts, delta, T1..T5 and step 1's orientation, and the error paths.
 # Usage: cli_consolidate.sh PATH_TO_RFEPS
 set -euo pipefail
-rfeps="$1"
-dir="$(mktemp -d)"
-trap 'rm -rf "$dir"' EXIT
-cd "$dir"
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "${BASH_SOURCE[0]}")/../cli_prelude.sh"
 
 "$rfeps" shapes --name block --out gt.ply >/dev/null
 "$rfeps" sample --mesh gt.ply --n 6000 --noise 0.003 --seed 2 --no-normals --out pts.ply >/dev/null

@@ -4,11 +4,7 @@
 # its stats are written, and the error paths leave no output behind.
 # Usage: cli_reconstruct.sh PATH_TO_RFEPS
 set -euo pipefail
-rfeps="$1"
-dir="$(mktemp -d)"
-trap 'rm -rf "$dir"' EXIT
-cd "$dir"
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "${BASH_SOURCE[0]}")/../cli_prelude.sh"
 
 "$rfeps" shapes --name block --out gt.ply >/dev/null
 "$rfeps" sample --mesh gt.ply --n 6000 --noise 0.003 --seed 2 --no-normals --out pts.ply >/dev/null

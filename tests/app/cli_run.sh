@@ -3,11 +3,7 @@
 # of its files were written) removes what it wrote, and its folder when it created it.
 # Usage: cli_run.sh PATH_TO_RFEPS
 set -euo pipefail
-rfeps="$1"
-dir="$(mktemp -d)"
-trap 'rm -rf "$dir"' EXIT
-cd "$dir"
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "${BASH_SOURCE[0]}")/../cli_prelude.sh"
 
 if "$rfeps" run --in missing.ply --out new_dir 2> err.txt; then fail "missing input accepted"; fi
 grep -q "missing.ply" err.txt || fail "error does not name the file"

@@ -3,11 +3,7 @@
 # the model itself as the reconstruction. Checks the report's contract keys and the error paths.
 # Usage: cli_eval.sh PATH_TO_RFEPS
 set -euo pipefail
-rfeps="$1"
-dir="$(mktemp -d)"
-trap 'rm -rf "$dir"' EXIT
-cd "$dir"
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "${BASH_SOURCE[0]}")/../cli_prelude.sh"
 
 "$rfeps" shapes --name block --out gt.ply --features gt_f.obj >/dev/null
 "$rfeps" sample --mesh gt.ply --n 20000 --noise 0.002 --seed 3 --out pts.ply >/dev/null

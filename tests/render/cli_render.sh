@@ -3,11 +3,7 @@
 # size asked for; bad input gives an error naming the file and leaves no output.
 # Usage: cli_render.sh PATH_TO_RFEPS
 set -euo pipefail
-rfeps="$1"
-dir="$(mktemp -d)"
-trap 'rm -rf "$dir"' EXIT
-cd "$dir"
-fail() { echo "FAIL: $*" >&2; exit 1; }
+. "$(dirname "${BASH_SOURCE[0]}")/../cli_prelude.sh"
 # width and height from the PNG header (bytes 16-23, big endian)
 png_size() { od -An -tu1 -j16 -N8 "$1" | awk '{print $1*16777216+$2*65536+$3*256+$4 "x" $5*16777216+$6*65536+$7*256+$8}'; }
 
