@@ -152,7 +152,6 @@ ReconstructionResult reconstruct(const PointCloud& cloud, const ReconstructionPa
   ReconstructionResult r;
   r.delta = params.resolved_delta(cloud.P);
   surface_of(cloud, cloud, params, r.delta, 0.0, 0.9, report, r);
-  std::vector<std::uint8_t> labels = cloud.labels;
   const KdTree tree(cloud.P);
   r.bridged_fraction = bridged_area_fraction(r.mesh, tree, kBridgedDistance * r.delta);
 
@@ -169,8 +168,8 @@ ReconstructionResult reconstruct(const PointCloud& cloud, const ReconstructionPa
     try {
       surface_of(sheet, sheet, fp, r.delta, 0.72, 0.25, report, f);
       f.fallback_bridged_fraction = bridged_area_fraction(f.mesh, tree, kBridgedDistance * r.delta);
-    } catch (const InvalidInputError& e) {
-      log_warning("reconstruct: the sheet fallback failed (", e.what(), "); keeping the oriented surface");
+    } catch (const InvalidInputError& err) {
+      log_warning("reconstruct: the sheet fallback failed (", err.what(), "); keeping the oriented surface");
     }
     r.fallback_bridged_fraction = f.fallback_bridged_fraction;
     log_info("reconstruct: ", r.bridged_fraction * 100, "% of the surface farther than ", kBridgedDistance,
@@ -183,8 +182,7 @@ ReconstructionResult reconstruct(const PointCloud& cloud, const ReconstructionPa
       f.spr_seconds += r.spr_seconds;
       f.rpd_seconds += r.rpd_seconds;
       f.repair_seconds += r.repair_seconds;
-      r = std::move(f);
-      labels = sheet.labels;
+      r = std::move(f);  // vertex_index now names rows of `cloud`, as for the oriented surface
     }
   }
   report(0.95);
@@ -194,7 +192,7 @@ ReconstructionResult reconstruct(const PointCloud& cloud, const ReconstructionPa
     std::vector<char> edge(static_cast<std::size_t>(r.mesh.V.rows()), 0);
     if (cloud.has_labels())
       for (std::size_t v = 0; v < edge.size(); ++v)
-        edge[v] = labels[static_cast<std::size_t>(r.vertex_index[v])] ==
+        edge[v] = cloud.labels[static_cast<std::size_t>(r.vertex_index[v])] ==
                   static_cast<std::uint8_t>(PointLabel::EdgePoint);
     r.features = extract_feature_lines(r.mesh, edge, params.features);
     r.feature_seconds = sw.seconds();
