@@ -55,7 +55,6 @@ void visit(IO& r, pipeline::ReconstructionParams& p) {
   });
   section(r, "sheet_fallback", [&](IO& s) {
     s.enumeration("mode", p.sheet_fallback.mode, kSheetFallback);
-    s.number("max_bridged_fraction", p.sheet_fallback.max_bridged_fraction);
     s.number("noise_ratio", p.sheet_fallback.noise_ratio);
   });
   section(r, "feature_lines", [&](IO& s) {

@@ -10,7 +10,7 @@
 ///                    "cgal_angle_deg": 20, "cgal_radius": 30, "cgal_distance": 0.375},
 ///   "power_diagram": {"edge_weight": 8, "other_weight": 0},
 ///   "repair": {"max_rounds": 8, "min_component_fraction": 0.01, "fill_holes": true},
-///   "sheet_fallback": {"mode": "auto", "max_bridged_fraction": 0.05, "noise_ratio": -1},
+///   "sheet_fallback": {"mode": "auto", "noise_ratio": -1},
 ///   "feature_lines": {"dihedral_min_deg": 15, "dihedral_max_deg": 165}
 /// }
 /// \endcode

@@ -15,9 +15,6 @@
 namespace rfeps::pipeline {
 
 void SheetFallbackParams::validate() const {
-  if (!(max_bridged_fraction >= 0.0 && max_bridged_fraction <= 1.0))
-    throw InvalidInputError("reconstruction parameters: sheet_fallback.max_bridged_fraction must be in [0,1], got " +
-                            std::to_string(max_bridged_fraction));
   if (!std::isfinite(noise_ratio))
     throw InvalidInputError("reconstruction parameters: sheet_fallback.noise_ratio must be finite (< 0 = unknown)");
 }
@@ -44,11 +41,11 @@ namespace {
 /// Steps 6-7 and the repair on `cloud` with spacing `delta`, into r (mesh, vertex_index, base,
 /// dual, repair, check, times). Progress runs from `from` over `span`.
 template <class Report>
-void surface_of(const PointCloud& base_cloud, const PointCloud& cloud, const ReconstructionParams& params,
-                double delta, double from, double span, const Report& report, ReconstructionResult& r) {
+void surface_of(const PointCloud& cloud, const ReconstructionParams& params, double delta, double from,
+                double span, const Report& report, ReconstructionResult& r) {
   {
     Stopwatch sw;
-    r.base_stats = base_surface(base_cloud, params.base, delta);
+    r.base_stats = base_surface(cloud, params.base, delta);
     r.base_mesh = std::move(r.base_stats.mesh);
     r.base_stats.mesh = TriangleMesh{};
     r.spr_seconds = sw.seconds();
@@ -151,13 +148,13 @@ ReconstructionResult reconstruct(const PointCloud& cloud, const ReconstructionPa
 
   ReconstructionResult r;
   r.delta = params.resolved_delta(cloud.P);
-  surface_of(cloud, cloud, params, r.delta, 0.0, 0.9, report, r);
+  surface_of(cloud, params, r.delta, 0.0, 0.9, report, r);
   const KdTree tree(cloud.P);
   r.bridged_fraction = bridged_area_fraction(r.mesh, tree, kBridgedDistance * r.delta);
 
   if (params.sheet_fallback.mode == SheetFallbackParams::Mode::Auto &&
       params.sheet_fallback.noise_ratio >= kMergeableNoiseRatio &&
-      r.bridged_fraction > params.sheet_fallback.max_bridged_fraction) {
+      r.bridged_fraction > kMaxBridgedFraction) {
     const double e = kSheetOffset * r.delta;
     const PointCloud sheet = thickened_sheet(cloud, e);
     ReconstructionParams fp = params;
@@ -166,7 +163,7 @@ ReconstructionResult reconstruct(const PointCloud& cloud, const ReconstructionPa
     ReconstructionResult f;
     f.delta = r.delta;  // the spacing of the sheet, not of its two copies
     try {
-      surface_of(sheet, sheet, fp, r.delta, 0.72, 0.25, report, f);
+      surface_of(sheet, fp, r.delta, 0.72, 0.25, report, f);
       f.fallback_bridged_fraction = bridged_area_fraction(f.mesh, tree, kBridgedDistance * r.delta);
     } catch (const InvalidInputError& err) {
       log_warning("reconstruct: the sheet fallback failed (", err.what(), "); keeping the oriented surface");

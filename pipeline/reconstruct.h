@@ -26,8 +26,8 @@ namespace rfeps::pipeline {
 ///  - the noise could have merged two sheets that the sampling would hold apart: the consolidation's
 ///    noise estimate is at least kMergeableNoiseRatio spacings (a wall up to 2 sigma thick can
 ///    merge; one a spacing thick is still sampled on both sides), and
-///  - more than `max_bridged_fraction` of the output's area lies farther than kBridgedDistance
-///    delta from every point (bridged_area_fraction),
+///  - more than kMaxBridgedFraction of the output's area lies farther than kBridgedDistance delta
+///    from every point (bridged_area_fraction),
 /// the fallback reconstructs the thickening of the sheet instead: every point twice, at p + e n and
 /// p - e n with normals +n and -n (e = kSheetOffset delta, thickened_sheet), the same set whatever
 /// the signs of the normals, so no orientation is needed. Its result, a closed shell 2e thick
@@ -37,9 +37,6 @@ namespace rfeps::pipeline {
 struct SheetFallbackParams {
   enum class Mode { Off, Auto };
   Mode mode = Mode::Auto;
-  /// Fallback when more than this share of the output's area is bridged (the share above which
-  /// `rfeps run` warns, app/pipeline_run.h kBridgedWarning).
-  double max_bridged_fraction = 0.05;
   /// The noise of the points' source over its spacing, as the consolidation estimated it
   /// (ConsolidationResult::noise_sigma / delta; `rfeps run` and the batch pass it); < 0 = unknown,
   /// and then the fallback does not run.
@@ -48,6 +45,11 @@ struct SheetFallbackParams {
   void validate() const;
 };
 
+/// The fallback runs when more than this share of the output's area is bridged: the share above
+/// which `rfeps run` warns (app/pipeline_run.h kBridgedWarning), not tuned. On the development
+/// models (this share, against the consolidated points) the oriented outputs that pass the gate
+/// bridge at most 4.5% (rotor_small at 0.5% noise), the 9 that the fallback replaces 7.1-30.7%.
+inline constexpr double kMaxBridgedFraction = 0.05;
 /// See SheetFallbackParams: two sheets 2 sigma apart can merge, and sheets less than a spacing
 /// apart are not sampled apart anyway, so merging by the noise needs 2 sigma >= delta.
 inline constexpr double kMergeableNoiseRatio = 0.5;

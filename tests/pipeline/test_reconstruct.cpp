@@ -420,6 +420,6 @@ TEST(SheetFallback, OpenSheetBecomesAShellOnlyWhenTheNoiseCouldHaveMergedTwoShee
   p.sheet_fallback.mode = SheetFallbackParams::Mode::Auto;
   p.sheet_fallback.noise_ratio = -1;  // unknown
   EXPECT_FALSE(reconstruct(c, p).sheet_fallback);
-  p.sheet_fallback.max_bridged_fraction = 1.5;
+  p.sheet_fallback.noise_ratio = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(reconstruct(c, p), InvalidInputError);
 }
