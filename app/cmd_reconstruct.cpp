@@ -4,6 +4,7 @@
 // it. With the stats of `rfeps consolidate`, the sheet fallback (pipeline/reconstruct.h) gets the
 // noise estimate it needs, so the two commands give what `rfeps run` gives.
 #include "app/commands.h"
+#include "app/pipeline_run.h"
 #include "config/reconstruction_json.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -20,14 +21,17 @@ namespace rfeps::app {
 
 namespace {
 
-pipeline::ReconstructionParams load_params(const std::string& path) {
-  if (path.empty()) return {};
-  nlohmann::json j;
+nlohmann::json read_json(const std::string& path) {
   try {
-    j = nlohmann::json::parse(read_text_file(path));
+    return nlohmann::json::parse(read_text_file(path));
   } catch (const nlohmann::json::parse_error& e) {
     throw InvalidInputError(path + ": not valid JSON: " + e.what());
   }
+}
+
+pipeline::ReconstructionParams load_params(const std::string& path) {
+  if (path.empty()) return {};
+  const nlohmann::json j = read_json(path);
   if (!j.is_object()) throw InvalidInputError(path + ": expected a JSON object with sections");
   for (auto it = j.begin(); it != j.end(); ++it)
     if (it.key() != "consolidation" && it.key() != "reconstruction" && it.key() != "evaluation")
@@ -41,19 +45,13 @@ pipeline::ReconstructionParams load_params(const std::string& path) {
   }
 }
 
-/// The noise over the spacing from the stats JSON of `rfeps consolidate` (its noise_sigma / delta).
+/// The noise over the spacing from the stats JSON of `rfeps consolidate` (as `rfeps run` takes it).
 double noise_ratio_from_stats(const std::string& path) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(read_text_file(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InvalidInputError(path + ": not valid JSON: " + e.what());
-  }
-  if (!j.is_object() || !j.contains("delta") || !j["delta"].is_number() || !(j["delta"].get<double>() > 0))
-    throw InvalidInputError(path + ": not the stats of `rfeps consolidate` (no positive \"delta\")");
-  if (!j.contains("noise_sigma") || !j["noise_sigma"].is_number() || !(j["noise_sigma"].get<double>() >= 0))
-    throw InvalidInputError(path + ": has no \"noise_sigma\" (the consolidation's noise estimate was off)");
-  return j["noise_sigma"].get<double>() / j["delta"].get<double>();
+  const double ratio = consolidation_noise_ratio(read_json(path));
+  if (ratio < 0)
+    throw InvalidInputError(path + ": not the stats of `rfeps consolidate` with a noise estimate (needs "
+                            "\"noise_sigma\" >= 0 and a positive \"delta\")");
+  return ratio;
 }
 
 nlohmann::json stats_json(const pipeline::ReconstructionResult& r, const pipeline::ReconstructionParams& p) {

@@ -59,6 +59,14 @@ void add_resolution_stats(const pipeline::ConsolidationResult& r, json& out) {
                          {"fraction", r.resolution_fraction}, {"kept", r.resolution_kept}};
 }
 
+double consolidation_noise_ratio(const json& info) {
+  const auto number = [&](const char* k) {
+    return info.is_object() && info.contains(k) && info[k].is_number() ? info[k].get<double>() : -1.0;
+  };
+  const double sigma = number("noise_sigma"), delta = number("delta");
+  return sigma >= 0 && delta > 0 ? sigma / delta : -1.0;
+}
+
 json bridged_area(const TriangleMesh& mesh, const Points& input) {
   json out = {{"bridged_area_fraction", nullptr}, {"distance_delta", kBridgedDistance}};
   if (mesh.F.rows() == 0 || input.rows() < 7) return out;
@@ -182,10 +190,7 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     pipeline::ReconstructionParams rp = cfg.reconstruction;
     if (rm == "rvd") rp.power.edge_weight = rp.power.other_weight = 0;  // the paper's RVD ablation
     // The sheet fallback needs the noise of the points' source: the consolidation's estimate.
-    if (rp.sheet_fallback.noise_ratio < 0 && stage.info.contains("noise_sigma") && stage.info.contains("delta") &&
-        stage.info["noise_sigma"].is_number() && stage.info["delta"].is_number() &&
-        stage.info["delta"].get<double>() > 0)
-      rp.sheet_fallback.noise_ratio = stage.info["noise_sigma"].get<double>() / stage.info["delta"].get<double>();
+    if (rp.sheet_fallback.noise_ratio < 0) rp.sheet_fallback.noise_ratio = consolidation_noise_ratio(stage.info);
     pipeline::ReconstructionResult r = pipeline::reconstruct(consolidated, rp);
     mesh = std::move(r.mesh);
     if (gt && gt->mesh) base_mesh = std::move(r.base_mesh);

@@ -34,6 +34,11 @@ inline constexpr Eigen::Index kBridgedSpacingQueries = 100000;
 /// results/paper_defaults_builtin_cgal4 every output stays below 0.5% except rotor at 1% noise (19.9%,
 /// CD x1e4 30.9); scans from 3 views bridge 5.6% on average (results/acquisition_builtin_cgal4).
 inline constexpr double kBridgedWarning = 0.05;
+/// The noise over the spacing of a consolidation's stats (`noise_sigma` / `delta` of the report's
+/// `consolidation` object or of `rfeps consolidate`'s stats JSON): what the sheet fallback needs
+/// (pipeline/reconstruct.h SheetFallbackParams::noise_ratio); -1 when either is missing.
+double consolidation_noise_ratio(const nlohmann::json& info);
+
 /// {"bridged_area_fraction": share of the mesh's area whose faces have their centroid farther than
 /// kBridgedDistance x delta from every input point, "delta", "distance_delta"} (null fraction for an
 /// empty mesh). Every report carries it as `coverage` (issue 23).
