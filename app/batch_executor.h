@@ -56,7 +56,10 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// 13: the working resolution before step 0 (neighbourhood.max_noise_ratio 0.6,
 /// pipeline/resolution.h; issue 24): dense noisy inputs run on a random subset (of the 50K-point
 /// development inputs, those whose estimate exceeds 0.6, mostly at 1% noise, keep 76% or more).
-inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-13";
+/// 14: the outlier removal's plane test against robust planes of the point's and its neighbours'
+/// neighbourhoods with a local noise bound (pipeline/outlier_removal.h): >= 95% of 5% uniform
+/// outliers on noise-free built-in shapes (was 84-95%), fewer surface points removed.
+inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-14";
 /// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
 /// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of
 /// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before. 3: the sheet

@@ -1,16 +1,24 @@
 #pragma once
 /// \file outlier_removal.h
 /// Outlier removal before step 1 (our addition for acquisition with outliers, issue 23; the paper
-/// assumes none). With s_i the mean distance of point i to its k = kOutlierNeighbours nearest
-/// neighbours and r_i its distance from their PCA plane, point i is an outlier when
-///   s_i > max(kOutlierMinRatio x median(s), exp(median(log s) + kOutlierRobustZ x 1.4826 MAD(log s)))
-/// (far from everything: the log scale lets a density that varies over the surface widen the
-/// bound, a ratio of 10 changes the scores by sqrt(10)), or when
-///   r_i > max(median(r) + kOutlierRobustZ x 1.4826 MAD(r), kOutlierResidualFloor x the median s_j
-///   of its neighbours j)
-/// (off the surface its neighbours lie on, by more than the local spacing). The test is data-driven
-/// and on by default; `mode` off restores the paper. Measured in docs/method.md ("Before step 0")
-/// and tests/pipeline/test_outlier_removal.cpp.
+/// assumes none). With the k = kOutlierNeighbours nearest neighbours of each point (never the point
+/// itself), point i is an outlier when
+///  - it is far from everything: its mean neighbour distance s_i exceeds
+///      max(kOutlierMinRatio x median(s), exp(median(log s) + kOutlierRobustZ x 1.4826 MAD(log s)))
+///    (the log scale lets a density that varies over the surface widen the bound: a density ratio
+///    of 10 changes the scores by sqrt(10)); or
+///  - it is off the surface its neighbours lie on: each point gets a robust plane of its neighbours
+///    (of the least-squares planes of its own and of its neighbours' neighbourhoods, the one with the
+///    least median distance to its neighbours; neighbours farther from it than kOutlierTrimZ robust
+///    deviations left out and the plane fitted again), and i is farther than kOutlierResidualZ x
+///    that plane's RMS spread from every robust plane of itself and of its neighbours, and also
+///    from the plane of its neighbours that neither test flagged (which keeps the points of a strip
+///    narrower than the neighbourhood, where every robust plane is one of the faces beside it).
+/// The spreads are at least kOutlierSpreadFloor x s (noise-free input). Each test is local, so
+/// noise that varies over the part (scans) moves the bounds with it; another outlier among the
+/// neighbours is left out of the robust planes instead of tilting them. On by default; `mode` off
+/// restores the paper. Measured in docs/method.md ("Before step 0") and
+/// tests/pipeline/test_outlier_removal.cpp.
 
 #include "core/types.h"
 
@@ -25,7 +33,14 @@ enum class OutlierMode { Off, Auto };
 inline constexpr int kOutlierNeighbours = 12;
 inline constexpr double kOutlierMinRatio = 3.0;
 inline constexpr double kOutlierRobustZ = 6.0;
-inline constexpr double kOutlierResidualFloor = 1.0;
+/// A surface point is within 4 spreads of a plane fitted to its neighbours (Gaussian noise); the
+/// edge of a dihedral lies 1.7 spreads from the plane of a ball around it, whatever the angle.
+inline constexpr double kOutlierResidualZ = 4.0;
+/// The spread of noise-free points: flat faces fit with round-off, and a 4 x 0.02 = 0.08-spacing
+/// band then keeps only the outliers within it.
+inline constexpr double kOutlierSpreadFloor = 0.02;
+/// Trimming of the robust plane: a neighbour farther than 3 robust deviations from it is left out.
+inline constexpr double kOutlierTrimZ = 3.0;
 
 struct OutlierRemovalParams {
   OutlierMode mode = OutlierMode::Auto;  ///< Auto (default) or Off (the paper)
@@ -36,7 +51,6 @@ struct OutlierRemovalResult {
   std::size_t removed = 0;
   double median_score = 0;  ///< median mean-kNN distance (input units)
   double threshold = 0;     ///< the score bound (see the file comment)
-  double residual_threshold = 0;  ///< the global part of the residual bound (before the local floor)
 };
 
 /// Scores and flags the points of P (OpenMP over points; the result does not depend on the thread

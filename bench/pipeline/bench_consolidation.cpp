@@ -46,6 +46,10 @@ const StageInputs& inputs(std::size_t n, int noise_permille) {
   return *slot;
 }
 
+void BM_OutlierRemoval(benchmark::State& st) {  // before step 0 (pipeline/outlier_removal.h)
+  const StageInputs& s = inputs(static_cast<std::size_t>(st.range(0)), static_cast<int>(st.range(1)));
+  for (auto _ : st) benchmark::DoNotOptimize(find_outliers(s.P));
+}
 void BM_Neighbourhoods(benchmark::State& st) {
   const StageInputs& s = inputs(static_cast<std::size_t>(st.range(0)), static_cast<int>(st.range(1)));
   for (auto _ : st) benchmark::DoNotOptimize(build_neighbourhoods(s.P, NeighbourhoodParams()));
@@ -86,6 +90,7 @@ void BM_Consolidate(benchmark::State& st) {  // steps 0-5 end to end
 // Args: {number of points, noise in per mille of the bounding-box diagonal}.
 #define RFEPS_STAGE(fn)                                                                             \
   BENCHMARK(fn)->Args({50000, 0})->Args({50000, 5})->Unit(benchmark::kMillisecond)->UseRealTime()
+RFEPS_STAGE(BM_OutlierRemoval);
 RFEPS_STAGE(BM_Neighbourhoods);
 RFEPS_STAGE(BM_Denoise);
 RFEPS_STAGE(BM_EdgeZone);

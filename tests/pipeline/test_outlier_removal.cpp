@@ -1,4 +1,5 @@
 #include "acquisition/acquisition.h"
+#include "analytic_shapes.h"
 #include "core/spacing.h"
 #include "eval/closest_point.h"
 #include "gt/sampling.h"
@@ -60,20 +61,76 @@ TEST(OutlierRemoval, RemovesNoCleanPointsOfTheBuiltInShapes) {
     }
 }
 
-// Uniform outliers in the bounding box: the ones farther than 2 delta + 6 sigma from the surface
-// (delta the spacing, sigma the Gaussian noise) are removed (>= 95%). Closer ones are within the
-// sampling and the noise of the surface itself, where no local test tells them from surface
-// points, and the box of a convex part puts many there (the cube at 50K points: 13% of its
-// outliers removed are within 2 delta when clean; 20% not removed at 0.25% noise).
+// Uniform outliers in the bounding box (issue 23: >= 95% of them removed at 5%). Without noise,
+// >= 95% of all of them: only those within a band of 4 x 0.02 of the neighbours' spacing around
+// a face are left (the cube at 50K points puts 2.6% of its outliers there). With noise, those
+// within a few sigma of the surface are surface points to any local test (at 0.25%, 20% of the
+// cube's within 3 sigma); >= 99% of the ones farther than 2 delta + 6 sigma (delta the spacing).
 TEST(OutlierRemoval, RemovesUniformOutliersAtFivePercent) {
   for (const char* s : kShapes)
     for (double noise : {0.0, 0.0025}) {
       const Rates r = rates(s, noise, R"({"kind": "outliers", "fraction": 0.05})", 50000);
-      EXPECT_GE(r.far_outliers, 0.95) << s << " noise " << noise;
-      EXPECT_LT(r.clean, 0.01) << s << " noise " << noise;
+      if (noise == 0) {
+        EXPECT_GE(r.outliers, 0.95) << s;
+      }
+      EXPECT_GE(r.far_outliers, 0.99) << s << " noise " << noise;
+      EXPECT_LT(r.clean, 0.001) << s << " noise " << noise;
       std::printf("%-9s noise %.4f: outliers removed %.2f%% (beyond 2 delta + 6 sigma %.2f%%), clean %.4f%%\n", s, noise,
                   100 * r.outliers, 100 * r.far_outliers, 100 * r.clean);
     }
+}
+
+// Outliers near the surface (within 2% of the diagonal, a few spacings at 50K points): the plane
+// test, not the score test, finds them; those within about a spacing stay (67-84% removed).
+TEST(OutlierRemoval, RemovesOutliersNearTheSurface) {
+  for (const char* s : {"cube", "block", "wedge30", "sphere"}) {
+    const Rates r = rates(s, 0.0, R"({"kind": "outliers", "fraction": 0.05, "mode": "near"})", 50000);
+    EXPECT_GE(r.outliers, 0.6) << s;  // the test before the robust planes: 19-32%
+    EXPECT_GE(r.far_outliers, 0.95) << s;
+    EXPECT_LT(r.clean, 0.001) << s;
+    std::printf("%-9s near outliers removed %.2f%% (beyond 2 delta %.2f%%), clean %.4f%%\n", s, 100 * r.outliers,
+                100 * r.far_outliers, 100 * r.clean);
+  }
+}
+
+// Two outliers a spacing apart, 2.5 spacings above a face, are each other's neighbours: each one
+// tilts the least-squares plane of the other's neighbourhood towards itself (the plane test
+// before the robust planes kept most such pairs). Both go, the face stays.
+TEST(OutlierRemoval, RemovesPairsOfOutliersThatAreNeighbours) {
+  const test::AnalyticShape box = test::box({-0.5, -0.5, -0.05}, {0.5, 0.5, 0.05});
+  const gt::SurfaceSamples smp = gt::sample_surface(box.mesh, 30000, 7);
+  const double delta = average_spacing(smp.P);
+  const int pairs = 40;
+  Points P(smp.P.rows() + 2 * pairs, 3);
+  P.topRows(smp.P.rows()) = smp.P;
+  for (int k = 0; k < pairs; ++k) {
+    const double x = -0.4 + 0.8 * (k % 8) / 7.0, y = -0.4 + 0.8 * (k / 8) / 4.0;
+    P.row(smp.P.rows() + 2 * k) << x, y, 0.05 + 2.5 * delta;
+    P.row(smp.P.rows() + 2 * k + 1) << x + delta, y, 0.05 + 2.5 * delta;
+  }
+  const OutlierRemovalResult r = find_outliers(P);
+  std::size_t clean = 0, found = 0;
+  for (Eigen::Index i = 0; i < P.rows(); ++i) (i < smp.P.rows() ? clean : found) += r.outlier[static_cast<std::size_t>(i)];
+  EXPECT_EQ(found, static_cast<std::size_t>(2 * pairs));
+  EXPECT_EQ(clean, 0u);
+}
+
+// Thin plates and walls (issue 20's parts): a rim narrower than a neighbourhood, where every
+// neighbour's plane is one of the faces beside it, and two sheets closer than a neighbourhood.
+// At most 5 of the 50K clean points go (without step (5) of find_outliers, up to 23).
+TEST(OutlierRemoval, KeepsTheRimsOfThinPlatesAndThinWalls) {
+  const double delta = 0.0065;  // the spacing of 50K points on the 1 x 1 plate (area ~2)
+  for (double t : {1.0, 2.0, 3.0}) {
+    const test::AnalyticShape plate = test::box({-0.5, -0.5, 0.0}, {0.5, 0.5, t * delta});
+    const test::AnalyticShape hollow = test::hollow_box({-0.5, -0.5, -0.5}, {0.5, 0.5, 0.5}, t * 0.01);
+    for (const test::AnalyticShape* shape : {&plate, &hollow})
+      for (double noise : {0.0, 0.001}) {
+        const test::SampledShape smp = test::sample(*shape, 50000, noise, 11);
+        const OutlierRemovalResult r = find_outliers(smp.cloud.P);
+        EXPECT_LE(r.removed, 5u) << shape->name << " " << t << " noise " << noise;
+        std::printf("%-10s wall %.0f: noise %.3f clean removed %zu\n", shape->name.c_str(), t, noise, r.removed);
+      }
+  }
 }
 
 TEST(OutlierRemoval, UnevenDensityIsNotMistakenForOutliers) {
