@@ -56,10 +56,15 @@ inline constexpr const char* kExecutorVersion = "pipeline-2";
 /// 13: the working resolution before step 0 (neighbourhood.max_noise_ratio 0.6,
 /// pipeline/resolution.h; issue 24): dense noisy inputs run on a random subset (of the 50K-point
 /// development inputs, those whose estimate exceeds 0.6, mostly at 1% noise, keep 76% or more).
-/// 14: the outlier removal's plane test against robust planes of the point's and its neighbours'
-/// neighbourhoods with a local noise bound (pipeline/outlier_removal.h): >= 95% of 5% uniform
-/// outliers on noise-free built-in shapes (was 84-95%), fewer surface points removed.
-inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-14";
+/// 14 (commit 9b02f24b, no results kept): 12's plane test replaced by one against robust planes
+/// with a local noise bound; it lost 12's trimming of the noise tail (validation half at 0.5%
+/// noise F1 0.722 -> 0.690, at 1% 0.559 -> 0.525).
+/// 15 (not kept): the outlier removal's robust-plane test added to 12's tests, always on: rotor
+/// at 0.5% lost its pass to 5 more points removed (docs/robustness.md).
+/// 16: ... on only where the data has outliers (kOutlierPresence, pipeline/outlier_removal.h):
+/// >= 95% of 5% uniform outliers on noise-free built-in shapes (was 84-95%), outliers near the
+/// surface 67-84% (was 19-32%); outlier-free inputs as in 12.
+inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-16";
 /// Version of the repair of the dual meshes (reconstruction rpd and rvd), appended to the
 /// executor version of those cases. 2: boundary loops over 300 edges are ear-clipped instead of
 /// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before. 3: the sheet

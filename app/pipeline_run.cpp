@@ -123,6 +123,8 @@ ConsolidationStage run_consolidation(const PointCloud& input, const config::Pipe
     if (r.outlier_threshold >= 0) {
       st.info["outliers_removed"] = r.outliers_removed;
       st.info["outlier_threshold"] = r.outlier_threshold;
+      st.info["outlier_plane_test"] = r.outlier_plane_test;
+      st.info["outlier_plane_flagged"] = r.outlier_plane_flagged;
     }
     add_resolution_stats(r, st.info);
     if (cfg.consolidation.denoise.orientation == pipeline::NormalOrientation::Patches)

@@ -83,7 +83,11 @@ ConsolidationResult consolidate(const PointCloud& cloud, const ConsolidationPara
     inner.neighbourhood.max_noise_ratio = 0;
     const double t_pre = sw.seconds();
     ConsolidationResult r = consolidate(remove ? kept : c1, inner, progress);
-    if (params.outliers.mode == OutlierMode::Auto) r.outlier_threshold = o.threshold;
+    if (params.outliers.mode == OutlierMode::Auto) {
+      r.outlier_threshold = o.threshold;
+      r.outlier_plane_test = o.plane_test;
+      r.outlier_plane_flagged = o.plane_flagged;
+    }
     r.times.t0 += t_pre;
     if (thin) {
       r.resolution_noise_ratio = wr.ratio;

@@ -56,6 +56,8 @@ struct ConsolidationResult {
   /// Outlier removal (outlier_removal.h): points removed before step 0.
   std::size_t outliers_removed = 0;
   double outlier_threshold = -1;  ///< the score bound used (input units); -1 when the removal is off
+  bool outlier_plane_test = false;      ///< outliers present: the robust-plane test counted (outlier_removal.h)
+  std::size_t outlier_plane_flagged = 0;  ///< points that test flagged (removed only when it counted)
   /// For each consolidated input point its row in the input, when the working resolution
   /// (resolution.h) or the outlier removal left some out (empty when every input row is used, in
   /// order).

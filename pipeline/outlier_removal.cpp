@@ -196,8 +196,44 @@ OutlierRemovalResult find_outliers(const Points& P) {
       }
     pending.swap(rest);
   }
+  // The plane test counts only where the data has outliers: where the score test and it together
+  // flag at least kOutlierPresence of the points. On outlier-free samples it flags the far tail
+  // of the noise alone (at most 0.035% of the built-in shapes' points at 0.5-1% noise), and
+  // removing those few changes outputs that hang by a thread (rotor at 0.5% noise: 5 points more
+  // removed, and its oriented output bridged 6.5% of its area instead of 1.4%).
+  std::size_t flagged_score = 0, flagged_plane = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    flagged_score += score[i] > r.threshold;
+    flagged_plane += off[i] && score[i] <= r.threshold;
+  }
+  r.plane_flagged = flagged_plane;
+  r.plane_test = static_cast<double>(flagged_score + flagged_plane) >= kOutlierPresence * static_cast<double>(n);
+  if (!r.plane_test) std::fill(off.begin(), off.end(), std::uint8_t{0});
+  // (6) The spacing test (rfeps-consolidation-12's plane test, kept as it was): farther from the
+  // least-squares plane of its neighbours than both the local spacing (the median score of the
+  // neighbours) and the robust bound of these distances over all points (median +
+  // kOutlierRobustZ x 1.4826 MAD). Where the noise is a large part of the spacing it removes the
+  // far tail of the noise and points between close sheets (0.7% of the points at 1% noise on 50K
+  // samples, the 50 that made rotor's genus right at 0.5%), which the later steps are better
+  // without: on the validation half F1 / EF1 at 0.5% noise 0.690 / 0.375 with tests (1)-(5)
+  // alone against 0.722 / 0.397 with (6) too, at 1% 0.525 / 0.135 against 0.559 / 0.170.
+  std::vector<double> residual(n, 0.0), local(n, 0.0);
+#pragma omp parallel for schedule(static)
+  for (long long i = 0; i < static_cast<long long>(n); ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    const std::size_t c = nb.count(k);
+    if (c == 0) continue;
+    residual[k] = plain[k].distance(row(k));
+    std::array<double, kK> v{};
+    for (std::size_t j = 0; j < c; ++j) v[j] = score[static_cast<std::size_t>(nb.begin(k)[j])];
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(c / 2), v.begin() + static_cast<std::ptrdiff_t>(c));
+    local[k] = v[c / 2];
+  }
+  const double median_residual = median_of(residual);
+  for (std::size_t i = 0; i < n; ++i) dev[i] = std::abs(residual[i] - median_residual);
+  r.residual_threshold = median_residual + kOutlierRobustZ * 1.4826 * median_of(dev);
   for (std::size_t i = 0; i < n; ++i)
-    if (score[i] > r.threshold || off[i]) {
+    if (score[i] > r.threshold || off[i] || residual[i] > std::max(r.residual_threshold, local[i])) {
       r.outlier[i] = 1;
       ++r.removed;
     }

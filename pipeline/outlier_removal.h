@@ -14,9 +14,15 @@
 ///    that plane's RMS spread from every robust plane of itself and of its neighbours, and also
 ///    from the plane of its neighbours that neither test flagged (which keeps the points of a strip
 ///    narrower than the neighbourhood, where every robust plane is one of the faces beside it).
-/// The spreads are at least kOutlierSpreadFloor x s (noise-free input). Each test is local, so
-/// noise that varies over the part (scans) moves the bounds with it; another outlier among the
-/// neighbours is left out of the robust planes instead of tilting them. On by default; `mode` off
+///    The spreads are at least kOutlierSpreadFloor x s (noise-free input). The bound is local, so
+///    noise that varies over the part (scans) moves it; another outlier among the neighbours is
+///    left out of the robust planes instead of tilting them; or
+///  - it is farther from the least-squares plane of its neighbours than both the robust bound of
+///    these distances (median + kOutlierRobustZ x 1.4826 MAD) and the median s of its neighbours
+///    (the local spacing): the far tail of noise that is a large part of the spacing, which the
+///    later steps are better without (the test of rfeps-consolidation-12, kept for that).
+/// The robust-plane test counts only where the two first tests together flag at least
+/// kOutlierPresence of the points (a data-driven switch: outliers present). On by default; `mode` off
 /// restores the paper. Measured in docs/method.md ("Before step 0") and
 /// tests/pipeline/test_outlier_removal.cpp.
 
@@ -41,6 +47,10 @@ inline constexpr double kOutlierResidualZ = 4.0;
 inline constexpr double kOutlierSpreadFloor = 0.02;
 /// Trimming of the robust plane: a neighbour farther than 3 robust deviations from it is left out.
 inline constexpr double kOutlierTrimZ = 3.0;
+/// The robust-plane test is on when the score test and it flag at least this share of the points
+/// (outliers present); below it the tail of the noise is all it finds (at most 0.035% of the
+/// built-in shapes' points at 0.5-1% noise). 1% of uniform outliers flags 0.6% or more.
+inline constexpr double kOutlierPresence = 0.001;
 
 struct OutlierRemovalParams {
   OutlierMode mode = OutlierMode::Auto;  ///< Auto (default) or Off (the paper)
@@ -51,6 +61,9 @@ struct OutlierRemovalResult {
   std::size_t removed = 0;
   double median_score = 0;  ///< median mean-kNN distance (input units)
   double threshold = 0;     ///< the score bound (see the file comment)
+  double residual_threshold = 0;  ///< the global part of the spacing test's bound (before the local spacing)
+  std::size_t plane_flagged = 0;  ///< points the robust-plane test flagged (and the score test did not)
+  bool plane_test = false;        ///< outliers present (kOutlierPresence): the robust-plane test counted
 };
 
 /// Scores and flags the points of P (OpenMP over points; the result does not depend on the thread

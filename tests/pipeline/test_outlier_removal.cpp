@@ -11,6 +11,8 @@
 #include <omp.h>
 
 #include <cstdio>
+#include <random>
+#include <string>
 
 namespace rfeps::pipeline {
 namespace {
@@ -95,7 +97,8 @@ TEST(OutlierRemoval, RemovesOutliersNearTheSurface) {
 
 // Two outliers a spacing apart, 2.5 spacings above a face, are each other's neighbours: each one
 // tilts the least-squares plane of the other's neighbourhood towards itself (the plane test
-// before the robust planes kept most such pairs). Both go, the face stays.
+// before the robust planes kept most such pairs: 63 of the 80 found). Both go; of the face, at
+// most the one point that the spacing test (6) takes, whose plane leans towards a pair.
 TEST(OutlierRemoval, RemovesPairsOfOutliersThatAreNeighbours) {
   const test::AnalyticShape box = test::box({-0.5, -0.5, -0.05}, {0.5, 0.5, 0.05});
   const gt::SurfaceSamples smp = gt::sample_surface(box.mesh, 30000, 7);
@@ -112,12 +115,13 @@ TEST(OutlierRemoval, RemovesPairsOfOutliersThatAreNeighbours) {
   std::size_t clean = 0, found = 0;
   for (Eigen::Index i = 0; i < P.rows(); ++i) (i < smp.P.rows() ? clean : found) += r.outlier[static_cast<std::size_t>(i)];
   EXPECT_EQ(found, static_cast<std::size_t>(2 * pairs));
-  EXPECT_EQ(clean, 0u);
+  EXPECT_LE(clean, 1u);
 }
 
-// Thin plates and walls (issue 20's parts): a rim narrower than a neighbourhood, where every
-// neighbour's plane is one of the faces beside it, and two sheets closer than a neighbourhood.
-// At most 5 of the 50K clean points go (without step (5) of find_outliers, up to 23).
+// Thin plates and walls (issue 20's parts), with 500 uniform outliers in [-0.6, 0.6]^3 so that
+// the robust-plane test counts: a rim narrower than a neighbourhood, where every neighbour's plane is
+// one of the faces beside it, and two sheets closer than a neighbourhood. At most 8 of the 50K
+// surface points go (without step (5) of find_outliers, up to 23 of them went).
 TEST(OutlierRemoval, KeepsTheRimsOfThinPlatesAndThinWalls) {
   const double delta = 0.0065;  // the spacing of 50K points on the 1 x 1 plate (area ~2)
   for (double t : {1.0, 2.0, 3.0}) {
@@ -126,10 +130,40 @@ TEST(OutlierRemoval, KeepsTheRimsOfThinPlatesAndThinWalls) {
     for (const test::AnalyticShape* shape : {&plate, &hollow})
       for (double noise : {0.0, 0.001}) {
         const test::SampledShape smp = test::sample(*shape, 50000, noise, 11);
-        const OutlierRemovalResult r = find_outliers(smp.cloud.P);
-        EXPECT_LE(r.removed, 5u) << shape->name << " " << t << " noise " << noise;
-        std::printf("%-10s wall %.0f: noise %.3f clean removed %zu\n", shape->name.c_str(), t, noise, r.removed);
+        const Eigen::Index m = 500;
+        Points P(smp.cloud.P.rows() + m, 3);
+        P.topRows(smp.cloud.P.rows()) = smp.cloud.P;
+        std::mt19937_64 rng(5);
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        for (Eigen::Index i = 0; i < m; ++i)
+          for (int d = 0; d < 3; ++d) P(smp.cloud.P.rows() + i, d) = -0.6 + 1.2 * u(rng);
+        const OutlierRemovalResult r = find_outliers(P);
+        EXPECT_TRUE(r.plane_test);
+        std::size_t clean = 0;
+        for (Eigen::Index i = 0; i < smp.cloud.P.rows(); ++i) clean += r.outlier[static_cast<std::size_t>(i)];
+        EXPECT_LE(clean, 8u) << shape->name << " " << t << " noise " << noise;
+        std::printf("%-10s wall %.0f: noise %.3f clean removed %zu (of the outliers %zu)\n", shape->name.c_str(), t, noise,
+                    clean, r.removed - clean);
       }
+  }
+}
+
+// The robust-plane test counts where the data has outliers (kOutlierPresence): not on the built-in
+// block sampled clean or at 0.5 / 1% noise, on it with 1% of uniform outliers.
+TEST(OutlierRemoval, ThePlaneTestCountsWhereTheDataHasOutliers) {
+  for (double noise : {0.0, 0.005, 0.01}) {
+    const TriangleMesh mesh = gt::make_shape("block").mesh;
+    for (const char* kind : {R"({"kind": "uniform"})", R"({"kind": "outliers", "fraction": 0.01})"}) {
+      const acquisition::AcquiredCloud a =
+          acquisition::acquire(mesh, 50000, acquisition::parse_acquisition(json::parse(kind), "t"), 3);
+      Points P = a.cloud.P;
+      if (noise > 0) gt::add_gaussian_noise(P, gt::noise_sigma(noise, mesh.V), 4);
+      const OutlierRemovalResult r = find_outliers(P);
+      const bool outliers = std::string(kind).find("outliers") != std::string::npos;
+      EXPECT_EQ(r.plane_test, outliers) << kind << " noise " << noise << ": " << r.plane_flagged << " flagged";
+      std::printf("block noise %.3f %s: plane test %d, %zu flagged by it, %zu removed\n", noise, outliers ? "1% outliers" : "clean",
+                  int(r.plane_test), r.plane_flagged, r.removed);
+    }
   }
 }
 
