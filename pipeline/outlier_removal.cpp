@@ -21,6 +21,14 @@ double median_of(std::vector<double> v) {
   return v[m];
 }
 
+/// median(v) + z x 1.4826 MAD(v): a robust upper bound of the values of v.
+double robust_bound(const std::vector<double>& v, double z, double* median) {
+  *median = median_of(v);
+  std::vector<double> dev(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) dev[i] = std::abs(v[i] - *median);
+  return *median + z * 1.4826 * median_of(std::move(dev));
+}
+
 /// Median of the first c values of a (c <= kK; the mean of the two middle ones when c is even).
 double small_median(const double* a, std::size_t c) {
   std::array<double, kK> v{};
@@ -131,12 +139,10 @@ OutlierRemovalResult find_outliers(const Points& P) {
   // (3) The score test: far from everything.
   std::vector<double> log_score(n);
   for (std::size_t i = 0; i < n; ++i) log_score[i] = std::log(std::max(score[i], 1e-300));
-  const double median_log = median_of(log_score);
-  std::vector<double> dev(n);
-  for (std::size_t i = 0; i < n; ++i) dev[i] = std::abs(log_score[i] - median_log);
+  double median_log = 0;
+  const double log_bound = robust_bound(log_score, kOutlierRobustZ, &median_log);
   r.median_score = std::exp(median_log);
-  r.threshold = std::max(kOutlierMinRatio * r.median_score,
-                         std::exp(median_log + kOutlierRobustZ * 1.4826 * median_of(dev)));
+  r.threshold = std::max(kOutlierMinRatio * r.median_score, std::exp(log_bound));
   // (4) The plane test: off every robust plane of the point and of its neighbours by more than
   // kOutlierResidualZ times that plane's spread (at least the floor).
   const auto ratio = [&](const Plane& pl, const Eigen::Vector3d& q, double s) {
@@ -229,9 +235,8 @@ OutlierRemovalResult find_outliers(const Points& P) {
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(c / 2), v.begin() + static_cast<std::ptrdiff_t>(c));
     local[k] = v[c / 2];
   }
-  const double median_residual = median_of(residual);
-  for (std::size_t i = 0; i < n; ++i) dev[i] = std::abs(residual[i] - median_residual);
-  r.residual_threshold = median_residual + kOutlierRobustZ * 1.4826 * median_of(dev);
+  double median_residual = 0;
+  r.residual_threshold = robust_bound(residual, kOutlierRobustZ, &median_residual);
   for (std::size_t i = 0; i < n; ++i)
     if (score[i] > r.threshold || off[i] || residual[i] > std::max(r.residual_threshold, local[i])) {
       r.outlier[i] = 1;
