@@ -75,11 +75,7 @@ Command add_consolidate_command(CLI::App& app) {
             s["output"] = o->out;
             s["input_points"] = r.input_points;
             s["outliers_removed"] = r.outliers_removed;  // before step 0 (pipeline/outlier_removal.h)
-            if (r.outlier_threshold >= 0) {
-              s["outlier_threshold"] = r.outlier_threshold;
-              s["outlier_plane_test"] = r.outlier_plane_test;
-              s["outlier_plane_flagged"] = r.outlier_plane_flagged;
-            }
+            add_outlier_stats(r, s);  // the score bound and the robust-plane switch
             add_resolution_stats(r, s);  // the working resolution (pipeline/resolution.h)
             s["output_points"] = r.cloud.size();
             s["edge_zone_points"] = r.edge_zone_points;

@@ -59,6 +59,13 @@ void add_resolution_stats(const pipeline::ConsolidationResult& r, json& out) {
                          {"fraction", r.resolution_fraction}, {"kept", r.resolution_kept}};
 }
 
+void add_outlier_stats(const pipeline::ConsolidationResult& r, json& out) {
+  if (r.outlier_threshold < 0) return;  // the removal was off
+  out["outlier_threshold"] = r.outlier_threshold;
+  out["outlier_plane_test"] = r.outlier_plane_test;
+  out["outlier_plane_flagged"] = r.outlier_plane_flagged;
+}
+
 double consolidation_noise_ratio(const json& info) {
   const auto number = [&](const char* k) {
     return info.is_object() && info.contains(k) && info[k].is_number() ? info[k].get<double>() : -1.0;
@@ -120,12 +127,8 @@ ConsolidationStage run_consolidation(const PointCloud& input, const config::Pipe
                {"thin_rejected", r.thin_rejected}, {"edge_points", r.edge_points},
                {"delta", r.delta}, {"radius", r.radius}, {"components", r.components}};
     if (r.noise_sigma >= 0) st.info["noise_sigma"] = r.noise_sigma;
-    if (r.outlier_threshold >= 0) {
-      st.info["outliers_removed"] = r.outliers_removed;
-      st.info["outlier_threshold"] = r.outlier_threshold;
-      st.info["outlier_plane_test"] = r.outlier_plane_test;
-      st.info["outlier_plane_flagged"] = r.outlier_plane_flagged;
-    }
+    if (r.outlier_threshold >= 0) st.info["outliers_removed"] = r.outliers_removed;
+    add_outlier_stats(r, st.info);
     add_resolution_stats(r, st.info);
     if (cfg.consolidation.denoise.orientation == pipeline::NormalOrientation::Patches)
       st.info["orientation"] = orientation_stats(r);

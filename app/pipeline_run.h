@@ -24,6 +24,10 @@ nlohmann::json orientation_stats(const pipeline::ConsolidationResult& r);
 /// The working resolution's report keys (pipeline/resolution.h) into `out`: "working_points" (the
 /// points the steps ran on) and, when it ran, "resolution" {noise_ratio, noise_sigma, fraction, kept}.
 void add_resolution_stats(const pipeline::ConsolidationResult& r, nlohmann::json& out);
+/// The outlier removal's `outlier_threshold`, `outlier_plane_test` and `outlier_plane_flagged`
+/// (pipeline/outlier_removal.h) into `out`, when the removal ran; rfeps run / batch and
+/// rfeps consolidate's stats.
+void add_outlier_stats(const pipeline::ConsolidationResult& r, nlohmann::json& out);
 
 /// Faces farther than this many input spacings (delta, footnote 1) from every input point are
 /// "bridged": the output spans a region the input has no points in.
