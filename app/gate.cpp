@@ -1,6 +1,6 @@
 #include "app/gate.h"
 
-#include "baselines/registry.h"
+#include "baselines/advancing_front.h"
 #include "core/stopwatch.h"
 #include "eval/failure_gate.h"
 #include "eval/metrics.h"
@@ -22,12 +22,15 @@ std::optional<long> integer(const json& j, const char* a, const char* b) {
 
 json gate_reference(const PointCloud& input, const config::PipelineConfig& cfg, const GroundTruthRef& gt) {
   const Stopwatch sw;
-  config::PipelineConfig ref_cfg = cfg;
-  ref_cfg.consolidation_method = "none";
-  ref_cfg.reconstruction_method = "gd";
-  const ConsolidationStage st = run_consolidation(input, ref_cfg);
-  const baselines::MethodRegistry registry = baselines::MethodRegistry::with_baselines();
-  const TriangleMesh mesh = registry.reconstruction("gd", json::object(), "gate reference")(st.cloud).mesh;
+  // none+gd with gd's default parameters, as the batch's none+gd cases; unoriented, since CD and
+  // F1 do not depend on the faces' orientation (the batch's none+gd orients them with PCA normals:
+  // the same faces, so the same CD and F1 up to the evaluation's surface samples, which follow
+  // each face's vertex order).
+  PointCloud raw;
+  raw.P = input.P;
+  baselines::AdvancingFrontParams gp;
+  gp.orient = false;
+  const TriangleMesh mesh = baselines::advancing_front_reconstruct(raw, gp).mesh;
   eval::EvalParams ep = cfg.evaluation;
   ep.ceiling = false;
   ep.health = false;

@@ -103,7 +103,7 @@ AdvancingFrontResult advancing_front_reconstruct(const PointCloud& in,
                                                  const AdvancingFrontParams& params) {
   params.validate();
   in.validate("gd input");
-  if (!in.has_normals())
+  if (params.orient && !in.has_normals())
     throw InvalidInputError("gd input: needs an oriented point cloud (normals orient the output)");
   if (in.size() < 4)
     throw InvalidInputError("gd input: needs at least 4 points, got " + std::to_string(in.size()));
@@ -122,7 +122,7 @@ AdvancingFrontResult advancing_front_reconstruct(const PointCloud& in,
   for (std::size_t f = 0; f < facets.size(); ++f)
     for (int c = 0; c < 3; ++c)
       out.mesh.F(static_cast<Eigen::Index>(f), c) = static_cast<int>(facets[f][static_cast<std::size_t>(c)]);
-  out.patches = orient_faces(out.mesh.F, out.mesh.V, in.N, out.flipped_faces);
+  if (params.orient) out.patches = orient_faces(out.mesh.F, out.mesh.V, in.N, out.flipped_faces);
   out.seconds = sw.seconds();
   return out;
 }

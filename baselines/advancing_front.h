@@ -20,6 +20,11 @@ struct AdvancingFrontParams {
   /// Maximal angle between the normals of adjacent facets, in radians (CGAL default 0.52,
   /// about 30 degrees).
   double beta = 0.52;
+  /// Orient the facets outward (needs the input's normals). false: the facets as CGAL returns
+  /// them, and no normals are needed: the failure gate's reference (app/gate.h) is scored by CD
+  /// and F1 alone, which do not depend on the faces' orientation, and skips the PCA normals and
+  /// their orientation (0.67 of its 2.25 s on the 50K block at 0.5%).
+  bool orient = true;
   /// Throws InvalidInputError unless radius_ratio_bound > 0 and 0 < beta < pi.
   void validate() const;
 };
@@ -32,9 +37,9 @@ struct AdvancingFrontResult {
   double seconds = 0;               ///< wall time
 };
 
-/// Reconstructs a surface interpolating `in.P`. Needs normals (for the outward orientation).
-/// Throws InvalidInputError when `in` is invalid, has no normals or fewer than 4 points, or params
-/// are bad.
+/// Reconstructs a surface interpolating `in.P`. Needs normals (for the outward orientation) unless
+/// `params.orient` is false. Throws InvalidInputError when `in` is invalid, has no normals (with
+/// orient) or fewer than 4 points, or params are bad.
 AdvancingFrontResult advancing_front_reconstruct(const PointCloud& in,
                                                  const AdvancingFrontParams& params = {});
 

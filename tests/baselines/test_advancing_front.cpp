@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <iostream>
 
 namespace rfeps::baselines {
@@ -70,6 +72,35 @@ TEST(Gd, OrientationFollowsNormals) {
   const double v_in = gt::check_mesh(advancing_front_reconstruct(in).mesh).signed_volume;
   EXPECT_GT(v_out, 0.9);
   EXPECT_NEAR(v_in, -v_out, 1e-12);
+}
+
+// orient = false (the failure gate's reference): no normals needed, and the same triangles as the
+// oriented run (as sets of vertices; CGAL's facet order follows its handle addresses, which
+// differ between two runs in one process).
+TEST(Gd, UnorientedNeedsNoNormalsAndKeepsTheFaces) {
+  PointCloud in = sampled("cube", 3000, 0.0, 35);
+  in.N = -in.N;  // inward normals: the oriented run reverses CGAL's outward facets
+  const AdvancingFrontResult oriented = advancing_front_reconstruct(in);
+  PointCloud bare;
+  bare.P = in.P;
+  AdvancingFrontParams p;
+  p.orient = false;
+  const AdvancingFrontResult plain = advancing_front_reconstruct(bare, p);
+  EXPECT_EQ(plain.patches, 0u);
+  EXPECT_EQ(plain.flipped_faces, 0u);
+  EXPECT_EQ(oriented.flipped_faces, static_cast<std::size_t>(oriented.mesh.F.rows()));
+  EXPECT_GT(gt::check_mesh(plain.mesh).signed_volume, 0.9);
+  const auto triangles = [](const Faces& F) {
+    std::vector<std::array<int, 3>> t(static_cast<std::size_t>(F.rows()));
+    for (Eigen::Index f = 0; f < F.rows(); ++f) {
+      t[static_cast<std::size_t>(f)] = {F(f, 0), F(f, 1), F(f, 2)};
+      std::sort(t[static_cast<std::size_t>(f)].begin(), t[static_cast<std::size_t>(f)].end());
+    }
+    std::sort(t.begin(), t.end());
+    return t;
+  };
+  ASSERT_EQ(plain.mesh.F.rows(), oriented.mesh.F.rows());
+  EXPECT_TRUE(triangles(plain.mesh.F) == triangles(oriented.mesh.F));
 }
 
 TEST(Gd, Errors) {
