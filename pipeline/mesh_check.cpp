@@ -1,5 +1,6 @@
 #include "pipeline/mesh_check.h"
 
+#include "core/errors.h"
 #include "core/mesh_topology.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -10,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <numeric>
+#include <string>
 #include <unordered_map>
 
 namespace rfeps::pipeline {
@@ -26,16 +28,60 @@ std::uint64_t edge_key(int a, int b) {
 
 }  // namespace
 
-int face_components(const Faces& F, std::vector<int>& component) {
-  const auto nf = static_cast<std::size_t>(F.rows());
-  UnionFind uf(nf);
-  std::unordered_map<std::uint64_t, std::size_t> first;
-  first.reserve(nf * 2);
+namespace {
+
+template <class Corner>
+void build_vertex_faces(std::size_t nf, Corner corner, std::vector<std::size_t>& start, std::vector<int>& face) {
+  int nv = 0;
   for (std::size_t f = 0; f < nf; ++f)
     for (int c = 0; c < 3; ++c) {
-      const auto key = edge_key(F(static_cast<Eigen::Index>(f), c), F(static_cast<Eigen::Index>(f), (c + 1) % 3));
-      auto [it, inserted] = first.emplace(key, f);
-      if (!inserted) uf.unite(it->second, f);
+      const int v = corner(f, c);
+      if (v < 0) throw InvalidInputError("mesh: face " + std::to_string(f) + " has a negative vertex index");
+      nv = std::max(nv, v + 1);
+    }
+  start.assign(static_cast<std::size_t>(nv) + 1, 0);
+  const auto distinct = [&](std::size_t f, int c) {
+    const int v = corner(f, c);
+    for (int d = 0; d < c; ++d)
+      if (corner(f, d) == v) return false;
+    return true;
+  };
+  for (std::size_t f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c)
+      if (distinct(f, c)) ++start[static_cast<std::size_t>(corner(f, c)) + 1];
+  for (std::size_t v = 0; v < static_cast<std::size_t>(nv); ++v) start[v + 1] += start[v];
+  face.resize(start.back());
+  std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c)
+      if (distinct(f, c)) face[fill[static_cast<std::size_t>(corner(f, c))]++] = static_cast<int>(f);
+}
+
+}  // namespace
+
+VertexFaces::VertexFaces(const Faces& F) {
+  build_vertex_faces(static_cast<std::size_t>(F.rows()), [&](std::size_t f, int c) { return F(static_cast<Eigen::Index>(f), c); },
+                     start, face);
+}
+
+VertexFaces::VertexFaces(const std::vector<std::array<int, 3>>& F) {
+  build_vertex_faces(F.size(), [&](std::size_t f, int c) { return F[f][static_cast<std::size_t>(c)]; }, start, face);
+}
+
+int face_components(const Faces& F, std::vector<int>& component) {
+  const auto nf = static_cast<std::size_t>(F.rows());
+  const VertexFaces vf(F);
+  UnionFind uf(nf);
+  const auto has = [&](int g, int v) { return F(g, 0) == v || F(g, 1) == v || F(g, 2) == v; };
+  const auto repeats = [&](int g, int v) { return (F(g, 0) == v) + (F(g, 1) == v) + (F(g, 2) == v) >= 2; };
+  for (std::size_t f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) {
+      const auto fi = static_cast<Eigen::Index>(f);
+      const int a = F(fi, c), b = F(fi, (c + 1) % 3);
+      // Two distinct vertices of a face are always one of its edges; (a, a) is an edge of the
+      // faces that hold a twice.
+      for (const int* g = vf.begin(a); g != vf.end(a); ++g)
+        if (static_cast<std::size_t>(*g) > f && (a == b ? repeats(*g, a) : has(*g, b))) uf.unite(f, static_cast<std::size_t>(*g));
     }
   component.assign(nf, -1);
   std::vector<int> id(nf, -1);

@@ -7,6 +7,9 @@
 
 #include "core/types.h"
 
+#include <array>
+#include <vector>
+
 #include <vector>
 
 namespace rfeps::pipeline {
@@ -42,8 +45,23 @@ struct MeshCheck {
 /// Degeneracy uses CGAL's exact collinearity predicate.
 MeshCheck check_mesh(const TriangleMesh& mesh);
 
-/// Face-to-component id (edge-connected: faces sharing an undirected edge), ids 0..C-1 in order
-/// of the first face; returns C.
+/// Vertex -> incident faces (compressed rows): the faces of vertex v are
+/// face[start[v]] .. face[start[v+1] - 1], ascending, each once even where it repeats v; vertices
+/// 0 .. max index. Throws InvalidInputError on a negative index.
+struct VertexFaces {
+  explicit VertexFaces(const Faces& F);
+  explicit VertexFaces(const std::vector<std::array<int, 3>>& F);
+  std::size_t vertices() const { return start.empty() ? 0 : start.size() - 1; }
+  const int* begin(int v) const { return face.data() + start[static_cast<std::size_t>(v)]; }
+  const int* end(int v) const { return face.data() + start[static_cast<std::size_t>(v) + 1]; }
+  std::vector<std::size_t> start;
+  std::vector<int> face;
+};
+
+/// Face-to-component id (edge-connected: faces sharing an undirected edge, a face with a repeated
+/// vertex also along its edge (a, a)), ids 0..C-1 in order of the first face; returns C. Linear
+/// in the faces (through VertexFaces; it was a hash map of the edges: 1.9M faces 1.1 s -> see
+/// the commit). Throws InvalidInputError on a negative index.
 int face_components(const Faces& F, std::vector<int>& component);
 
 /// Removes rows of V referenced by no face and renumbers F. `old_index` (optional) receives, for

@@ -162,102 +162,144 @@ bool remove_bad_faces(const Points& V, std::vector<Face>& F, RepairStats& st, in
   any = std::find(dead.begin(), dead.end(), 1) != dead.end();
   compact(F, dead);
 
+  // Passes after the first look only where faces were removed since: an edge's faces change only
+  // when a face holding both its ends goes, a vertex's link only when one of its faces goes.
+  // Vertices touched since the last edge pass / vertex pass (all at first).
+  std::vector<char> dirty_e, dirty_v;
+  bool first_edge_pass = true, first_vertex_pass = true;
+  // The faces holding a and b, and of them those with the directed edge a -> b.
+  const auto edge_faces = [&F](const VertexFaces& vf, int a, int b, int& count, int& same) {
+    count = same = 0;
+    for (const int* g = vf.begin(a); g != vf.end(a); ++g) {
+      const Face& h = F[static_cast<std::size_t>(*g)];
+      for (int d = 0; d < 3; ++d)
+        if (h[static_cast<std::size_t>(d)] == b) {
+          ++count;
+          same += h[static_cast<std::size_t>((d + 2) % 3)] == a;
+        }
+    }
+  };
+  // Removes the faces marked in `dead`: boundary_edges follows the edges of the removed faces,
+  // and their vertices become dirty.
+  const auto remove_marked = [&](const VertexFaces& vf) {
+    std::vector<std::uint64_t> keys;
+    for (std::size_t i = 0; i < F.size(); ++i)
+      if (dead[i])
+        for (int c = 0; c < 3; ++c) {
+          const int a = F[i][static_cast<std::size_t>(c)], b = F[i][static_cast<std::size_t>((c + 1) % 3)];
+          keys.push_back(edge_key(a, b));
+          dirty_e[static_cast<std::size_t>(a)] = dirty_v[static_cast<std::size_t>(a)] = 1;
+        }
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    for (const std::uint64_t k : keys) {
+      const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu);
+      int before = 0, same = 0, gone = 0;
+      edge_faces(vf, a, b, before, same);
+      for (const int* g = vf.begin(a); g != vf.end(a); ++g) {
+        const Face& h = F[static_cast<std::size_t>(*g)];
+        gone += dead[static_cast<std::size_t>(*g)] && (h[0] == b || h[1] == b || h[2] == b);
+      }
+      boundary_edges += (before - gone == 1) - (before == 1);
+    }
+    compact(F, dead);
+  };
   for (;;) {
     bool changed = false;
-    // Edges with > 2 faces, or 2 faces in the same direction (sorted half-edge list).
-    struct HalfEdge {
-      std::uint64_t key;
-      int face;
-      int dir;
-      bool operator<(const HalfEdge& o) const { return key < o.key || (key == o.key && face < o.face); }
-    };
-    std::vector<HalfEdge> he;
-    he.reserve(F.size() * 3);
-    for (std::size_t i = 0; i < F.size(); ++i)
-      for (int c = 0; c < 3; ++c) {
-        const int a = F[i][static_cast<std::size_t>(c)], b = F[i][static_cast<std::size_t>((c + 1) % 3)];
-        he.push_back({edge_key(a, b), static_cast<int>(i), a < b ? 1 : -1});
-      }
-    std::sort(he.begin(), he.end());
-    boundary_edges = 0;
-    for (std::size_t i = 0; i < he.size();) {
-      std::size_t j = i + 1;
-      while (j < he.size() && he[j].key == he[i].key) ++j;
-      const std::size_t count = j - i;
-      if (count == 1) ++boundary_edges;
-      if (count > 2) {
-        for (std::size_t k = i; k < j; ++k)
-          if (!dead[static_cast<std::size_t>(he[k].face)]) {
-            dead[static_cast<std::size_t>(he[k].face)] = 1;
-            ++st.nonmanifold_edge_faces_removed;
-          }
-      } else if (count == 2 && he[i].dir == he[i + 1].dir) {
-        for (std::size_t k = i; k < j; ++k)
-          if (!dead[static_cast<std::size_t>(he[k].face)]) {
-            dead[static_cast<std::size_t>(he[k].face)] = 1;
-            ++st.inconsistent_faces_removed;
-          }
-      }
-      i = j;
+    const VertexFaces vf(F);  // every face has three distinct vertices here
+    if (dirty_e.empty()) {
+      dirty_e.assign(vf.vertices(), 1);
+      dirty_v.assign(vf.vertices(), 1);
     }
+    const auto nf = static_cast<std::ptrdiff_t>(F.size());
+    // Edges with > 2 faces, or 2 faces in the same direction. Per face, the status of its edges
+    // from the faces of their first vertex; a face goes with its bad edge of the smallest key (the
+    // order of the sorted half-edge list this replaced: the same faces and the same counts).
+    enum : char { kKeep = 0, kNonmanifold = 1, kInconsistent = 2 };
+    std::vector<char> why(F.size(), kKeep);
+    int boundary = 0;
+#pragma omp parallel for schedule(static) reduction(+ : boundary)
+    for (std::ptrdiff_t fi = 0; fi < nf; ++fi) {
+      const Face& f = F[static_cast<std::size_t>(fi)];
+      if (!first_edge_pass && dirty_e[static_cast<std::size_t>(f[0])] + dirty_e[static_cast<std::size_t>(f[1])] +
+                                      dirty_e[static_cast<std::size_t>(f[2])] < 2)
+        continue;
+      std::uint64_t best = ~std::uint64_t{0};
+      for (int c = 0; c < 3; ++c) {
+        const int a = f[static_cast<std::size_t>(c)], b = f[static_cast<std::size_t>((c + 1) % 3)];
+        int count = 0, same = 0;
+        edge_faces(vf, a, b, count, same);
+        if (count == 1) ++boundary;
+        const char w = count > 2 ? kNonmanifold : (count == 2 && same == 2 ? kInconsistent : kKeep);
+        if (w != kKeep && edge_key(a, b) < best) {
+          best = edge_key(a, b);
+          why[static_cast<std::size_t>(fi)] = w;
+        }
+      }
+    }
+    if (first_edge_pass) boundary_edges = boundary;
+    first_edge_pass = false;
+    std::fill(dirty_e.begin(), dirty_e.end(), 0);
+    for (std::size_t i = 0; i < F.size(); ++i)
+      if (why[i] != kKeep) {
+        dead[i] = 1;
+        ++(why[i] == kNonmanifold ? st.nonmanifold_edge_faces_removed : st.inconsistent_faces_removed);
+      }
     if (std::find(dead.begin(), dead.end(), 1) != dead.end()) {
-      compact(F, dead);
+      remove_marked(vf);
       changed = true;
     }
     // Non-manifold vertices: the link (opposite edges of the incident faces) must be connected.
     if (!changed) {
-      int nv = 0;
-      for (const auto& f : F) nv = std::max({nv, f[0] + 1, f[1] + 1, f[2] + 1});
-      std::vector<int> start(static_cast<std::size_t>(nv) + 1, 0), inc(F.size() * 3);
-      for (const auto& f : F)
-        for (int v : f) ++start[static_cast<std::size_t>(v) + 1];
-      for (int v = 0; v < nv; ++v) start[static_cast<std::size_t>(v) + 1] += start[static_cast<std::size_t>(v)];
+      const auto nv = static_cast<std::ptrdiff_t>(vf.vertices());
+      std::vector<char> fans(vf.vertices(), 0);
+#pragma omp parallel
       {
-        std::vector<int> fill(start.begin(), start.end() - 1);
-        for (std::size_t i = 0; i < F.size(); ++i)
-          for (int v : F[i]) inc[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(i);
-      }
-      std::vector<int> local, parent;
-      for (int v = 0; v < nv; ++v) {
-        const auto faces_begin = inc.begin() + start[static_cast<std::size_t>(v)];
-        const auto faces_end = inc.begin() + start[static_cast<std::size_t>(v) + 1];
-        if (faces_begin == faces_end) continue;
-        const std::vector<int> faces(faces_begin, faces_end);
-        local.clear();
-        for (int f : faces)
-          for (int c = 0; c < 3; ++c)
-            if (F[static_cast<std::size_t>(f)][static_cast<std::size_t>(c)] != v)
-              local.push_back(F[static_cast<std::size_t>(f)][static_cast<std::size_t>(c)]);
-        std::sort(local.begin(), local.end());
-        local.erase(std::unique(local.begin(), local.end()), local.end());
-        parent.resize(local.size());
-        std::iota(parent.begin(), parent.end(), 0);
-        auto idx = [&](int x) { return static_cast<int>(std::lower_bound(local.begin(), local.end(), x) - local.begin()); };
-        auto find = [&](int x) {
-          while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)];
-          return x;
-        };
-        int groups = static_cast<int>(local.size());
-        for (int f : faces) {
-          int o[2], k = 0;
-          for (int c = 0; c < 3; ++c)
-            if (F[static_cast<std::size_t>(f)][static_cast<std::size_t>(c)] != v)
-              o[k++] = F[static_cast<std::size_t>(f)][static_cast<std::size_t>(c)];
-          const int x = find(idx(o[0])), y = find(idx(o[1]));
-          if (x != y) {
-            parent[static_cast<std::size_t>(std::max(x, y))] = std::min(x, y);
-            --groups;
+        std::vector<int> local, parent;
+#pragma omp for schedule(dynamic, 4096)
+        for (std::ptrdiff_t vi = 0; vi < nv; ++vi) {
+          const int v = static_cast<int>(vi);
+          if (vf.begin(v) == vf.end(v) || (!first_vertex_pass && !dirty_v[static_cast<std::size_t>(vi)])) continue;
+          local.clear();
+          for (const int* f = vf.begin(v); f != vf.end(v); ++f)
+            for (int c = 0; c < 3; ++c)
+              if (F[static_cast<std::size_t>(*f)][static_cast<std::size_t>(c)] != v)
+                local.push_back(F[static_cast<std::size_t>(*f)][static_cast<std::size_t>(c)]);
+          std::sort(local.begin(), local.end());
+          local.erase(std::unique(local.begin(), local.end()), local.end());
+          parent.resize(local.size());
+          std::iota(parent.begin(), parent.end(), 0);
+          auto idx = [&](int x) { return static_cast<int>(std::lower_bound(local.begin(), local.end(), x) - local.begin()); };
+          auto find = [&](int x) {
+            while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)];
+            return x;
+          };
+          int groups = static_cast<int>(local.size());
+          for (const int* f = vf.begin(v); f != vf.end(v); ++f) {
+            int o[2], k = 0;
+            for (int c = 0; c < 3; ++c)
+              if (F[static_cast<std::size_t>(*f)][static_cast<std::size_t>(c)] != v)
+                o[k++] = F[static_cast<std::size_t>(*f)][static_cast<std::size_t>(c)];
+            const int x = find(idx(o[0])), y = find(idx(o[1]));
+            if (x != y) {
+              parent[static_cast<std::size_t>(std::max(x, y))] = std::min(x, y);
+              --groups;
+            }
           }
+          fans[static_cast<std::size_t>(vi)] = groups > 1;
         }
-        if (groups > 1)
-          for (int f : faces)
-            if (!dead[static_cast<std::size_t>(f)]) {
-              dead[static_cast<std::size_t>(f)] = 1;
+      }
+      first_vertex_pass = false;
+      std::fill(dirty_v.begin(), dirty_v.end(), 0);
+      for (std::ptrdiff_t vi = 0; vi < nv; ++vi)
+        if (fans[static_cast<std::size_t>(vi)])
+          for (const int* f = vf.begin(static_cast<int>(vi)); f != vf.end(static_cast<int>(vi)); ++f)
+            if (!dead[static_cast<std::size_t>(*f)]) {
+              dead[static_cast<std::size_t>(*f)] = 1;
               ++st.nonmanifold_vertex_faces_removed;
             }
-      }
       if (std::find(dead.begin(), dead.end(), 1) != dead.end()) {
-        compact(F, dead);
+        remove_marked(vf);
         changed = true;
       }
     }

@@ -7,6 +7,10 @@
 #include "gt/shapes.h"
 
 #include <algorithm>
+#include <map>
+#include <numeric>
+#include <random>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -278,4 +282,111 @@ TEST(MeshRepair, FlipsAwayACollinearSliver) {
   EXPECT_TRUE(c.valid());
   EXPECT_EQ(m.F.rows(), 6);
   EXPECT_EQ(c.genus, 0);
+}
+
+namespace {
+// The edge-hash implementation that face_components replaced: the oracle.
+int face_components_by_edge_hash(const Faces& F, std::vector<int>& component) {
+  const auto nf = static_cast<std::size_t>(F.rows());
+  std::vector<std::size_t> parent(nf);
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto find = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x];
+    return x;
+  };
+  std::map<std::pair<int, int>, std::size_t> first;
+  for (std::size_t f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) {
+      int a = F(static_cast<Eigen::Index>(f), c), b = F(static_cast<Eigen::Index>(f), (c + 1) % 3);
+      if (a > b) std::swap(a, b);
+      const auto [it, inserted] = first.emplace(std::make_pair(a, b), f);
+      if (!inserted) {
+        const std::size_t x = find(it->second), y = find(f);
+        parent[std::max(x, y)] = std::min(x, y);
+      }
+    }
+  component.assign(nf, -1);
+  std::vector<int> id(nf, -1);
+  int count = 0;
+  for (std::size_t f = 0; f < nf; ++f) {
+    const std::size_t r = find(f);
+    if (id[r] < 0) id[r] = count++;
+    component[f] = id[r];
+  }
+  return count;
+}
+}  // namespace
+
+// Random face soups over few vertices (shared, non-manifold and repeated-vertex edges, faces
+// holding a vertex twice or three times): the same components as the edge-hash oracle.
+TEST(MeshCheck, FaceComponentsMatchTheEdgeHashOracle) {
+  std::mt19937 rng(11);
+  int several = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int nv = 4 + trial % 60, nf = 1 + trial % 37;
+    std::uniform_int_distribution<int> vert(0, nv - 1);
+    Faces F(nf, 3);
+    for (int f = 0; f < nf; ++f)
+      for (int c = 0; c < 3; ++c) F(f, c) = vert(rng);
+    if (trial % 5 == 0) F.row(0) << F(0, 0), F(0, 0), F(0, 1);  // a repeated vertex
+    std::vector<int> got, want;
+    const int n = face_components(F, got);
+    ASSERT_EQ(n, face_components_by_edge_hash(F, want)) << "trial " << trial;
+    ASSERT_EQ(got, want) << "trial " << trial;
+    several += n > 1;
+  }
+  EXPECT_GT(several, 50);  // the soups are not all one component
+  std::vector<int> comp;
+  Faces bad(1, 3);
+  bad << 0, -1, 2;
+  EXPECT_THROW(face_components(bad, comp), InvalidInputError);
+}
+
+TEST(MeshCheck, VertexFacesListsEachFaceOncePerVertexAscending) {
+  Faces F(4, 3);
+  F << 0, 1, 2,  //
+      2, 2, 3,   // 2 twice: listed once under 2
+      5, 1, 0,   //
+      3, 3, 3;
+  const VertexFaces vf(F);
+  ASSERT_EQ(vf.vertices(), 6u);
+  const auto faces_of = [&](int v) { return std::vector<int>(vf.begin(v), vf.end(v)); };
+  EXPECT_EQ(faces_of(0), (std::vector<int>{0, 2}));
+  EXPECT_EQ(faces_of(1), (std::vector<int>{0, 2}));
+  EXPECT_EQ(faces_of(2), (std::vector<int>{0, 1}));
+  EXPECT_EQ(faces_of(3), (std::vector<int>{1, 3}));
+  EXPECT_TRUE(faces_of(4).empty());
+  EXPECT_EQ(faces_of(5), (std::vector<int>{2}));
+}
+
+// Defects far apart and one that only shows once another is gone: two fins, a flipped face, and
+// a second surface touching the sphere at one vertex (a non-manifold vertex, found after the
+// edge passes). The passes after the first look only near removed faces; the result must be the
+// closed genus-0 sphere with the counts of each defect.
+TEST(MeshRepair, SeveralDefectsAreEachRemoved) {
+  TriangleMesh m = test::icosphere(3);
+  const auto nf = m.F.rows(), nv = m.V.rows();
+  std::swap(m.F(7, 1), m.F(7, 2));
+  m.V.conservativeResize(nv + 4, 3);
+  m.V.row(nv) << 2, 2, 2;
+  m.V.row(nv + 1) << -2, 2, 2;
+  m.V.row(nv + 2) << 0, 0, 3;
+  m.V.row(nv + 3) << 0, 1, 3;
+  m.F.conservativeResize(nf + 4, 3);
+  m.F.row(nf) << m.F(100, 0), m.F(100, 1), static_cast<int>(nv);
+  m.F.row(nf + 1) << m.F(600, 0), m.F(600, 1), static_cast<int>(nv + 1);
+  // A lone triangle hanging from vertex 0 of face 300: a fan of its own around that vertex.
+  m.F.row(nf + 2) << m.F(300, 0), static_cast<int>(nv + 2), static_cast<int>(nv + 3);
+  m.F.row(nf + 3) << static_cast<int>(nv + 2), static_cast<int>(nv + 1), static_cast<int>(nv + 3);
+  ASSERT_FALSE(check_mesh(m).valid());
+  const RepairStats st = repair_mesh(m, RepairParams{});
+  remove_unreferenced_vertices(m);
+  const MeshCheck c = check_mesh(m);
+  EXPECT_TRUE(c.valid()) << c.boundary_edges << " " << c.nonmanifold_edges << " " << c.inconsistent_edges;
+  EXPECT_EQ(c.genus, 0);
+  EXPECT_EQ(c.components, 1);
+  EXPECT_EQ(st.nonmanifold_edge_faces_removed, 6);  // each fin and the two faces of its edge
+  EXPECT_GT(st.inconsistent_faces_removed, 0);
+  EXPECT_GT(st.nonmanifold_vertex_faces_removed, 0);
+  EXPECT_GT(st.holes_filled, 0);
 }
