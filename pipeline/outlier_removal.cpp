@@ -117,9 +117,18 @@ OutlierRemovalResult find_outliers(const Points& P) {
     std::array<double, kK> dist{};
     double best = -1;
     std::size_t best_a = 0;
+    // A candidate can beat `best` only when enough of its distances are below it (the median
+    // of c values is below best only if at least c/2 (c even) or c/2 + 1 (c odd) of them are):
+    // the others skip the median (the same choice; 3-4 medians of 13 instead of all).
+    const std::size_t needed = c % 2 ? c / 2 + 1 : c / 2;
     for (std::size_t a = 0; a <= c; ++a) {
       const Plane& cand = candidate(a);
-      for (std::size_t j = 0; j < c; ++j) dist[j] = cand.distance(q[j]);
+      std::size_t below = 0;
+      for (std::size_t j = 0; j < c; ++j) {
+        dist[j] = cand.distance(q[j]);
+        below += dist[j] < best;
+      }
+      if (best >= 0 && below < needed) continue;
       const double med = small_median(dist.data(), c);
       if (best < 0 || med < best) {
         best = med;
