@@ -4,6 +4,8 @@
 #include "core/spacing.h"
 #include "pipeline/pca_normals.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -106,15 +108,37 @@ NeighbourhoodResult build_neighbourhoods(const Points& P, const NeighbourhoodPar
 }
 
 ReverseEntries transpose_neighbourhoods(const Neighbourhoods& nb) {
-  const std::size_t n = nb.size();
+  const std::size_t n = nb.size(), m = nb.index.size();
   ReverseEntries rev;
   rev.offset.assign(n + 1, 0);
-  for (int j : nb.index) ++rev.offset[static_cast<std::size_t>(j) + 1];
-  for (std::size_t j = 0; j < n; ++j) rev.offset[j + 1] += rev.offset[j];
-  rev.entry.resize(nb.index.size());
-  std::vector<std::size_t> fill(rev.offset.begin(), rev.offset.end() - 1);
-  // Entries visited in increasing e: each list ends up sorted by e.
-  for (std::size_t e = 0; e < nb.index.size(); ++e) rev.entry[fill[static_cast<std::size_t>(nb.index[e])]++] = e;
+  rev.entry.resize(m);
+  // A counting sort by target over contiguous chunks of the entries, one per thread: chunk t's
+  // entries of target j go after those of the chunks before it, each chunk in increasing e, so
+  // every list is sorted by e whatever the thread count.
+  const int threads = std::max(1, std::min(omp_get_max_threads(), static_cast<int>(m / 65536 + 1)));
+  std::vector<std::vector<std::size_t>> at(static_cast<std::size_t>(threads));
+  const auto chunk = [&](int t) { return m * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads); };
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num();
+    std::vector<std::size_t>& mine = at[static_cast<std::size_t>(t)];
+    mine.assign(n, 0);
+    for (std::size_t e = chunk(t); e < chunk(t + 1); ++e) ++mine[static_cast<std::size_t>(nb.index[e])];
+#pragma omp barrier
+#pragma omp single
+    {
+      for (std::size_t j = 0; j < n; ++j) {
+        std::size_t next = rev.offset[j];
+        for (auto& c : at) {  // counts -> where each chunk starts writing target j
+          const std::size_t k = c[j];
+          c[j] = next;
+          next += k;
+        }
+        rev.offset[j + 1] = next;
+      }
+    }
+    for (std::size_t e = chunk(t); e < chunk(t + 1); ++e) rev.entry[mine[static_cast<std::size_t>(nb.index[e])]++] = e;
+  }
   return rev;
 }
 

@@ -8,6 +8,7 @@
 #include "tests/pipeline/analytic_shapes.h"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -342,6 +343,29 @@ TEST(Neighbourhoods, SelfFirstSymmetricAndFallback) {
                                        kept.entry.begin() + static_cast<std::ptrdiff_t>(kept.offset[j + 1]));
     ASSERT_EQ(got, want) << j;
   }
+}
+
+// transpose_neighbourhoods sorts by target in chunks, one per thread: every list sorted by entry
+// and complete (against a serial brute force), and the same with 1, 2 and 3 threads (here
+// 16000 points, about 217K entries: up to three chunks).
+TEST(Neighbourhoods, TransposeIsSortedCompleteAndThreadIndependent) {
+  const test::SampledShape s = test::sample(test::cube(), 16000, 0.002, 5);
+  const NeighbourhoodResult r = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
+  ASSERT_GT(r.nb.index.size(), 2u * 65536u);  // 3 chunks with 3 threads
+  std::vector<std::vector<std::size_t>> want(r.nb.size());
+  for (std::size_t e = 0; e < r.nb.index.size(); ++e) want[static_cast<std::size_t>(r.nb.index[e])].push_back(e);
+  const int before = omp_get_max_threads();
+  for (int t : {1, 2, 3}) {
+    omp_set_num_threads(t);
+    const ReverseEntries rev = transpose_neighbourhoods(r.nb);
+    ASSERT_EQ(rev.offset.size(), r.nb.size() + 1);
+    for (std::size_t j = 0; j < r.nb.size(); ++j) {
+      const std::vector<std::size_t> got(rev.entry.begin() + static_cast<std::ptrdiff_t>(rev.offset[j]),
+                                         rev.entry.begin() + static_cast<std::ptrdiff_t>(rev.offset[j + 1]));
+      ASSERT_EQ(got, want[j]) << "threads " << t << ", point " << j;
+    }
+  }
+  omp_set_num_threads(before);
 }
 
 }  // namespace
