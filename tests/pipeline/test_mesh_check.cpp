@@ -210,6 +210,20 @@ TEST(MeshRepair, LongLoopAcrossAnEdgeClosesNearTheSurface) {
   }
 }
 
+namespace {
+// Repairs the damaged sphere m with the default parameters: the result (unreferenced vertices
+// removed) must be a valid closed genus-0 mesh; returns its check.
+MeshCheck repair_sphere(TriangleMesh& m, RepairStats& st) {
+  EXPECT_FALSE(check_mesh(m).valid());
+  st = repair_mesh(m, RepairParams{});
+  remove_unreferenced_vertices(m);
+  const MeshCheck c = check_mesh(m);
+  EXPECT_TRUE(c.valid()) << c.boundary_edges << " " << c.nonmanifold_edges << " " << c.inconsistent_edges;
+  EXPECT_EQ(c.genus, 0);
+  return c;
+}
+}  // namespace
+
 TEST(MeshRepair, RemovesFinAndFlippedFaceThenCloses) {
   TriangleMesh m = test::icosphere(2);
   const auto nf = m.F.rows();
@@ -219,12 +233,8 @@ TEST(MeshRepair, RemovesFinAndFlippedFaceThenCloses) {
   m.V.row(m.V.rows() - 1) << 2, 2, 2;
   m.F.conservativeResize(nf + 1, 3);
   m.F.row(nf) << m.F(100, 0), m.F(100, 1), static_cast<int>(m.V.rows() - 1);
-  ASSERT_FALSE(check_mesh(m).valid());
-  const RepairStats st = repair_mesh(m, RepairParams{});
-  remove_unreferenced_vertices(m);
-  const MeshCheck c = check_mesh(m);
-  EXPECT_TRUE(c.valid()) << c.boundary_edges << " " << c.nonmanifold_edges << " " << c.inconsistent_edges;
-  EXPECT_EQ(c.genus, 0);
+  RepairStats st;
+  repair_sphere(m, st);
   EXPECT_GT(st.inconsistent_faces_removed, 0);
   EXPECT_EQ(st.nonmanifold_edge_faces_removed, 3);
   EXPECT_GT(st.holes_filled, 0);
@@ -359,10 +369,10 @@ TEST(MeshCheck, VertexFacesListsEachFaceOncePerVertexAscending) {
   EXPECT_EQ(faces_of(5), (std::vector<int>{2}));
 }
 
-// Defects far apart and one that only shows once another is gone: two fins, a flipped face, and
-// a second surface touching the sphere at one vertex (a non-manifold vertex, found after the
-// edge passes). The passes after the first look only near removed faces; the result must be the
-// closed genus-0 sphere with the counts of each defect.
+// Defects far apart, the last found only after the edge passes: two fins, a flipped face, and a
+// lone triangle touching the sphere at one vertex (a non-manifold vertex). The passes after the
+// first look only near removed faces; the result must be the closed genus-0 sphere, each defect
+// counted.
 TEST(MeshRepair, SeveralDefectsAreEachRemoved) {
   TriangleMesh m = test::icosphere(3);
   const auto nf = m.F.rows(), nv = m.V.rows();
@@ -372,18 +382,13 @@ TEST(MeshRepair, SeveralDefectsAreEachRemoved) {
   m.V.row(nv + 1) << -2, 2, 2;
   m.V.row(nv + 2) << 0, 0, 3;
   m.V.row(nv + 3) << 0, 1, 3;
-  m.F.conservativeResize(nf + 4, 3);
+  m.F.conservativeResize(nf + 3, 3);
   m.F.row(nf) << m.F(100, 0), m.F(100, 1), static_cast<int>(nv);
   m.F.row(nf + 1) << m.F(600, 0), m.F(600, 1), static_cast<int>(nv + 1);
   // A lone triangle hanging from vertex 0 of face 300: a fan of its own around that vertex.
   m.F.row(nf + 2) << m.F(300, 0), static_cast<int>(nv + 2), static_cast<int>(nv + 3);
-  m.F.row(nf + 3) << static_cast<int>(nv + 2), static_cast<int>(nv + 1), static_cast<int>(nv + 3);
-  ASSERT_FALSE(check_mesh(m).valid());
-  const RepairStats st = repair_mesh(m, RepairParams{});
-  remove_unreferenced_vertices(m);
-  const MeshCheck c = check_mesh(m);
-  EXPECT_TRUE(c.valid()) << c.boundary_edges << " " << c.nonmanifold_edges << " " << c.inconsistent_edges;
-  EXPECT_EQ(c.genus, 0);
+  RepairStats st;
+  const MeshCheck c = repair_sphere(m, st);
   EXPECT_EQ(c.components, 1);
   EXPECT_EQ(st.nonmanifold_edge_faces_removed, 6);  // each fin and the two faces of its edge
   EXPECT_GT(st.inconsistent_faces_removed, 0);
