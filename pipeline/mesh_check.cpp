@@ -12,23 +12,12 @@
 #include <cstdint>
 #include <numeric>
 #include <string>
-#include <unordered_map>
 
 namespace rfeps::pipeline {
 
 namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-
-std::uint64_t edge_key(int a, int b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
-         static_cast<std::uint32_t>(b);
-}
-
-}  // namespace
-
-namespace {
 
 template <class Corner>
 void build_vertex_faces(std::size_t nf, Corner corner, std::vector<std::size_t>& start, std::vector<int>& face) {

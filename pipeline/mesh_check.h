@@ -10,8 +10,6 @@
 #include <array>
 #include <vector>
 
-#include <vector>
-
 namespace rfeps::pipeline {
 
 /// What check_mesh found. Edges are undirected vertex pairs of face sides.
@@ -60,8 +58,7 @@ struct VertexFaces {
 
 /// Face-to-component id (edge-connected: faces sharing an undirected edge, a face with a repeated
 /// vertex also along its edge (a, a)), ids 0..C-1 in order of the first face; returns C. Linear
-/// in the faces (through VertexFaces; it was a hash map of the edges: 1.9M faces 1.1 s -> see
-/// the commit). Throws InvalidInputError on a negative index.
+/// in the faces (through VertexFaces). Throws InvalidInputError on a negative index.
 int face_components(const Faces& F, std::vector<int>& component);
 
 /// Removes rows of V referenced by no face and renumbers F. `old_index` (optional) receives, for

@@ -194,11 +194,13 @@ bool remove_bad_faces(const Points& V, std::vector<Face>& F, RepairStats& st, in
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
     for (const std::uint64_t k : keys) {
       const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu);
-      int before = 0, same = 0, gone = 0;
-      edge_faces(vf, a, b, before, same);
+      int before = 0, gone = 0;  // faces holding a and b, and those of them removed now
       for (const int* g = vf.begin(a); g != vf.end(a); ++g) {
         const Face& h = F[static_cast<std::size_t>(*g)];
-        gone += dead[static_cast<std::size_t>(*g)] && (h[0] == b || h[1] == b || h[2] == b);
+        if (h[0] == b || h[1] == b || h[2] == b) {
+          ++before;
+          gone += dead[static_cast<std::size_t>(*g)];
+        }
       }
       boundary_edges += (before - gone == 1) - (before == 1);
     }
