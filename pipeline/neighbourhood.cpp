@@ -116,10 +116,16 @@ ReverseEntries transpose_neighbourhoods(const Neighbourhoods& nb) {
   // entries of target j go after those of the chunks before it, each chunk in increasing e, so
   // every list is sorted by e whatever the thread count.
   const int threads = std::max(1, std::min(omp_get_max_threads(), static_cast<int>(m / 65536 + 1)));
-  std::vector<std::vector<std::size_t>> at(static_cast<std::size_t>(threads));
-  const auto chunk = [&](int t) { return m * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads); };
+  std::vector<std::vector<std::size_t>> at;
+  std::size_t team = 1;  // the threads the region got (1 where it is nested in another one)
+  const auto chunk = [&](int t) { return m * static_cast<std::size_t>(t) / team; };
 #pragma omp parallel num_threads(threads)
   {
+#pragma omp single
+    {
+      team = static_cast<std::size_t>(omp_get_num_threads());
+      at.resize(team);
+    }
     const int t = omp_get_thread_num();
     std::vector<std::size_t>& mine = at[static_cast<std::size_t>(t)];
     mine.assign(n, 0);

@@ -119,7 +119,7 @@ OutlierRemovalResult find_outliers(const Points& P) {
     std::size_t best_a = 0;
     // A candidate can beat `best` only when enough of its distances are below it (the median
     // of c values is below best only if at least c/2 (c even) or c/2 + 1 (c odd) of them are):
-    // the others skip the median (the same choice; 3-4 medians of 13 instead of all).
+    // the others skip the median (the same choice).
     const std::size_t needed = c % 2 ? c / 2 + 1 : c / 2;
     for (std::size_t a = 0; a <= c; ++a) {
       const Plane& cand = candidate(a);

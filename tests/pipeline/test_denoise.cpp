@@ -347,7 +347,7 @@ TEST(Neighbourhoods, SelfFirstSymmetricAndFallback) {
 
 // transpose_neighbourhoods sorts by target in chunks, one per thread: every list sorted by entry
 // and complete (against a serial brute force), and the same with 1, 2 and 3 threads (here
-// 16000 points, about 217K entries: up to three chunks).
+// 16000 points, about 217K entries: up to three chunks), and from inside a parallel region.
 TEST(Neighbourhoods, TransposeIsSortedCompleteAndThreadIndependent) {
   const test::SampledShape s = test::sample(test::cube(), 16000, 0.002, 5);
   const NeighbourhoodResult r = build_neighbourhoods(s.cloud.P, NeighbourhoodParams());
@@ -366,6 +366,16 @@ TEST(Neighbourhoods, TransposeIsSortedCompleteAndThreadIndependent) {
     }
   }
   omp_set_num_threads(before);
+  // Called from inside a parallel region (nested regions off: a team of one), still complete.
+  const int levels = omp_get_max_active_levels();
+  omp_set_max_active_levels(1);
+  std::vector<ReverseEntries> nested(2);
+#pragma omp parallel for num_threads(2)
+  for (int k = 0; k < 2; ++k) nested[static_cast<std::size_t>(k)] = transpose_neighbourhoods(r.nb);
+  omp_set_max_active_levels(levels);
+  for (const ReverseEntries& rev : nested)
+    for (std::size_t j = 0; j < r.nb.size(); ++j)
+      ASSERT_EQ(rev.offset[j + 1] - rev.offset[j], want[j].size()) << "nested, point " << j;
 }
 
 }  // namespace
