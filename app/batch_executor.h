@@ -70,8 +70,9 @@ inline constexpr const char* kRfepsConsolidationVersion = "rfeps-consolidation-1
 /// CGAL's cubic hole filling (repair.max_cubic_loop_edges); unversioned before. 3: the sheet
 /// fallback (reconstruction.sheet_fallback, pipeline/reconstruct.h; issue 20): where the noise could
 /// have merged two sheets and the oriented surface bridges more than 5% of its area, the thickened
-/// sheet's shell.
-inline constexpr const char* kDualRepairVersion = "dual-repair-3";
+/// sheet's shell. 4: thin walls and slots widened to 3 cells for the base surface's indicator
+/// function (reconstruction.base_surface.thin_width, pipeline/base_surface.h; issue 20).
+inline constexpr const char* kDualRepairVersion = "dual-repair-4";
 /// The executor version recorded for case `c`: kExecutorVersion, plus "/" and
 /// kRfepsConsolidationVersion when `c` consolidates with rfeps, plus "/" and kDualRepairVersion
 /// when it reconstructs with rpd or rvd.

@@ -205,7 +205,7 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     out["reconstruction"] = {{"valid", r.valid}, {"faces_changed_by_repair", r.repair.changes()},
                              {"holes_unfilled", r.repair.holes_unfilled},
                              {"holes_ear_clipped", r.repair.holes_ear_clipped}, {"feature_lines", r.features.size()},
-                             {"delta", r.delta}, {"base_depth", r.base_stats.depth},
+                             {"delta", r.delta}, {"base_depth", r.base_stats.depth}, {"thin_moved", r.base_stats.thin_moved},
                              {"bridged_fraction", r.bridged_fraction},
                              {"noise_ratio", rp.sheet_fallback.noise_ratio},
                              {"sheet_fallback", r.sheet_fallback},
@@ -216,7 +216,7 @@ json run_pipeline(const PointCloud& input, const config::PipelineConfig& cfg, co
     mesh = std::move(b.mesh);
     if (gt && gt->mesh) base_mesh = mesh;
     out["times"].update({{"spr", b.seconds}, {"reconstruction", b.seconds}});
-    out["reconstruction"] = {{"removed_components", b.removed_components}, {"delta", delta}, {"base_depth", b.depth}};
+    out["reconstruction"] = {{"removed_components", b.removed_components}, {"delta", delta}, {"base_depth", b.depth}, {"thin_moved", b.thin_moved}};
   } else if (rm == "external") {
     const baselines::ExternalMethod m =
         external_method(cfg.reconstruction_method_params, baselines::ExternalRole::Reconstruction, cfg, "reconstruction_params");

@@ -38,6 +38,7 @@ void visit(IO& r, pipeline::ReconstructionParams& p) {
     s.boolean("keep_largest_component", p.base.keep_largest_component);
     s.number("min_component_area_fraction", p.base.min_component_area_fraction);
     s.integer("threads", p.base.threads);
+    s.number("thin_width", p.base.thin_width);
     s.number("cgal_angle_deg", p.base.cgal_angle_deg);
     s.number("cgal_radius", p.base.cgal_radius);
     s.number("cgal_distance", p.base.cgal_distance);

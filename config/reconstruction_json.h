@@ -4,9 +4,9 @@
 /// \code{.json}
 /// "reconstruction": {
 ///   "delta": 0,
-///   "base_surface": {"backend": "open3d", "depth": 6, "scale": 1.1, "linear_fit": false,
+///   "base_surface": {"backend": "open3d", "depth": 0, "scale": 1.1, "linear_fit": false,
 ///                    "density_trim_quantile": 0, "keep_largest_component": false,
-///                    "min_component_area_fraction": 0.01, "threads": 1,
+///                    "min_component_area_fraction": 0.01, "threads": 1, "thin_width": 3,
 ///                    "cgal_angle_deg": 20, "cgal_radius": 30, "cgal_distance": 0.375},
 ///   "power_diagram": {"edge_weight": 8, "other_weight": 0},
 ///   "repair": {"max_rounds": 8, "min_component_fraction": 0.01, "fill_holes": true},

@@ -5,6 +5,7 @@
 #include "core/errors.h"
 #include "core/knn.h"
 #include "core/log.h"
+#include "core/spatial_order.h"
 #include "core/stopwatch.h"
 #include "pipeline/mesh_check.h"
 
@@ -34,6 +35,8 @@ void BaseSurfaceParams::validate() const {
   if (!(min_component_area_fraction >= 0.0 && min_component_area_fraction < 1.0))
     fail("min_component_area_fraction must be in [0, 1), got " + std::to_string(min_component_area_fraction));
   if (threads < 0) fail("threads must be >= 0, got " + std::to_string(threads));
+  if (!(thin_width >= 0.0 && thin_width <= 16.0))
+    fail("thin_width must be in [0, 16] cells (0 = off), got " + std::to_string(thin_width));
   if (!(cgal_distance > 0.0)) fail("cgal_distance must be > 0, got " + std::to_string(cgal_distance));
 }
 
@@ -167,6 +170,92 @@ double thin_feature_fraction(const PointCloud& cloud, double width, double radiu
   return static_cast<double>(k) / static_cast<double>(thin.size());
 }
 
+Points resolve_thin_features(const PointCloud& cloud, double width, int* moved) {
+  if (!cloud.has_normals()) throw InvalidInputError("resolve_thin_features: the cloud has no normals");
+  const Eigen::Index n = cloud.P.rows();
+  Points Q = cloud.P;
+  if (moved) *moved = 0;
+  if (n == 0 || !(width > 0)) return Q;
+  const double cos_opposite = std::cos(30.0 * M_PI / 180.0);
+  // Candidates first: the points with at least one point facing the other way within `width`,
+  // found in six bins of the points by the dominant axis (and sign) of their normal. A normal of
+  // bin e lies within acos(1 / sqrt 3) of e, so one within 30 degrees of -n_i can only be in a bin
+  // with e . -n_i >= cos(30 + 54.74 degrees); on thick parts these bins hold no point near p_i,
+  // and the full ball is read only for the candidates (the same shifts, a fraction of the cost).
+  const double reach = std::cos(30.0 * M_PI / 180.0 + std::acos(1.0 / std::sqrt(3.0))) - 1e-9;
+  std::vector<int> bin_rows[6];
+  const auto bin_of = [](const Eigen::RowVector3d& m) {
+    Eigen::Index a = 0;
+    m.cwiseAbs().maxCoeff(&a);
+    return static_cast<int>(2 * a + (m(a) >= 0 ? 0 : 1));
+  };
+  for (Eigen::Index i = 0; i < n; ++i) bin_rows[bin_of(cloud.N.row(i))].push_back(static_cast<int>(i));
+  std::vector<KdTree> bin_tree;
+  bin_tree.reserve(6);
+  for (int b = 0; b < 6; ++b) bin_tree.emplace_back(permute_rows(cloud.P, bin_rows[b]));
+  std::vector<std::uint8_t> candidate(static_cast<std::size_t>(n), 0);
+#pragma omp parallel
+  {
+    std::vector<int> idx;
+    std::vector<double> d2;
+#pragma omp for schedule(dynamic, 256)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector3d p = cloud.P.row(i).transpose(), ni = cloud.N.row(i).transpose();
+      for (int b = 0; b < 6 && !candidate[static_cast<std::size_t>(i)]; ++b) {
+        const double e = (b % 2 == 0 ? -1.0 : 1.0) * ni(b / 2);  // e_b . -n_i
+        if (e < reach || bin_rows[b].empty()) continue;
+        bin_tree[static_cast<std::size_t>(b)].radius(p, width, idx, d2, false);
+        for (int k : idx)
+          if (cloud.N.row(bin_rows[b][static_cast<std::size_t>(k)]).dot(ni) < -cos_opposite) {
+            candidate[static_cast<std::size_t>(i)] = 1;
+            break;
+          }
+      }
+    }
+  }
+  const KdTree tree(cloud.P);
+  int count = 0;
+#pragma omp parallel reduction(+ : count)
+  {
+    std::vector<int> idx;
+    std::vector<double> d2, behind, ahead;
+#pragma omp for schedule(dynamic, 64)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!candidate[static_cast<std::size_t>(i)]) continue;
+      const Eigen::Vector3d p = cloud.P.row(i).transpose(), ni = cloud.N.row(i).transpose();
+      tree.radius(p, width, idx, d2, false);
+      behind.clear();
+      ahead.clear();
+      for (int j : idx) {
+        if (cloud.N.row(j).dot(ni) >= -cos_opposite) continue;
+        const double h = (cloud.P.row(j).transpose() - p).dot(ni);
+        (h < 0 ? behind : ahead).push_back(std::abs(h));
+      }
+      // Two sheets: at least a fifth of the ball faces the other way, and at least a fifth faces
+      // the point's way (a point of a thin wall or slot sees about half of each; a few scattered
+      // flipped normals are no second sheet to a correct point, and a flipped point, whose ball
+      // faces the other way almost entirely, has no sheet of its own), behind the point or in
+      // front of it, at the median distance along the normal.
+      const double all = static_cast<double>(idx.size());
+      const double opposite = static_cast<double>(behind.size() + ahead.size());
+      if (5 * opposite < all || 5 * (all - opposite) < all) continue;
+      const auto median = [&](std::vector<double>& v) {
+        if (v.empty() || 5 * static_cast<double>(v.size()) < all) return width;
+        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+        return v[v.size() / 2];
+      };
+      const double wall = median(behind), slot = median(ahead);
+      if (!(std::min(wall, slot) < width)) continue;
+      // A wall's sheets move apart outward (+n), a slot's away from the opening (-n).
+      const double shift = 0.5 * (width - std::min(wall, slot));
+      Q.row(i) += (wall <= slot ? shift : -shift) * ni.transpose();
+      ++count;
+    }
+  }
+  if (moved) *moved = count;
+  return Q;
+}
+
 BaseSurfaceResult base_surface(const PointCloud& cloud, const BaseSurfaceParams& params,
                                double delta) {
   params.validate();
@@ -193,7 +282,14 @@ BaseSurfaceResult base_surface(const PointCloud& cloud, const BaseSurfaceParams&
         ++r.depth;
       }
     }
-    r.mesh = open3d_poisson(cloud, params, r.depth, r.trimmed_vertices);
+    if (params.thin_width > 0) {
+      PointCloud widened;
+      widened.N = cloud.N;
+      widened.P = resolve_thin_features(cloud, params.thin_width * cell_width(cloud, params.scale, r.depth), &r.thin_moved);
+      r.mesh = open3d_poisson(widened, params, r.depth, r.trimmed_vertices);
+    } else {
+      r.mesh = open3d_poisson(cloud, params, r.depth, r.trimmed_vertices);
+    }
   }
   else
     r.mesh = detail::cgal_poisson(cloud, params, delta);

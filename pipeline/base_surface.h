@@ -65,6 +65,15 @@ struct BaseSurfaceParams {
   /// (measured: the surface changes from run to run with 2 threads); 1 thread is reproducible and,
   /// on 2 cores, hardly slower (Open3D's Poisson is mostly serial), hence the default.
   int threads = 1;
+  /// Open3D: walls and slots thinner than this many cells of the octree depth used are widened to
+  /// it for the indicator function (resolve_thin_features; our addition, the default since executor
+  /// dual-repair-4; 0 = the paper's base surface of the points as they are). 3 cells: Open3D splats
+  /// the normals with a degree-2 B-spline, whose support is 3 cells, so the normal fields of two
+  /// sheets closer than that overlap; where the sampling does not support a finer depth, the
+  /// indicator function then joins or tunnels them (clean rotor, a 2.7-delta shell with a
+  /// 0.6-delta spot: genus 4 against the GT's 1, 2 with it; 2, 3 and 4 cells gave the same failures on
+  /// the tuning half, docs/robustness.md).
+  double thin_width = 3.0;
 
   /// Throws InvalidInputError naming the offending field.
   void validate() const;
@@ -77,6 +86,7 @@ struct BaseSurfaceResult {
   int trimmed_vertices = 0;      ///< vertices removed by density trimming
   int depth = 0;                 ///< the octree depth used (Open3D backend)
   double thin_fraction = -1;     ///< automatic depth: thin_feature_fraction at the depth used (-1: fixed depth)
+  int thin_moved = 0;            ///< thin_width: points moved along their normal for the indicator function
   bool flipped = false;          ///< the library's orientation was inward and was reversed
   double seconds = 0.0;          ///< wall time
 };
@@ -96,6 +106,17 @@ BaseSurfaceResult base_surface(const PointCloud& cloud, const BaseSurfaceParams&
 /// no sheet) at a median distance along the normal below `width`. Every `stride`-th point is
 /// tested (the fraction is a statistic of the whole cloud). Exposed for tests.
 double thin_feature_fraction(const PointCloud& cloud, double width, double radius, int stride = 4);
+
+/// The positions the indicator function is fitted to when BaseSurfaceParams::thin_width > 0: every
+/// point of a wall or a slot thinner than `width` moves along its normal by half the missing
+/// width, outward on a wall and away from the slot's opening on a slot, so that the two sheets lie
+/// `width` apart. The second sheet is found as in thin_feature_fraction, within a ball of radius
+/// `width` (at least a fifth of the ball's points face the other way, behind the point for a wall,
+/// in front of it for a slot), at their median distance along the normal. The base surface only
+/// restricts the power diagram of the unmoved points (step 7), so the output keeps their positions
+/// and takes the topology of the widened surface. Returns the moved positions; `moved` (may be
+/// null) counts the points moved.
+Points resolve_thin_features(const PointCloud& cloud, double width, int* moved = nullptr);
 
 namespace detail {
 /// CGAL backend (base_surface_cgal.cpp). Returns a mesh with outward orientation.

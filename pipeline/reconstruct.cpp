@@ -158,6 +158,8 @@ ReconstructionResult reconstruct(const PointCloud& cloud, const ReconstructionPa
     const double e = kSheetOffset * r.delta;
     const PointCloud sheet = thickened_sheet(cloud, e);
     ReconstructionParams fp = params;
+    // The shell's two copies are already apart by more than its cells (sheet_depth).
+    fp.base.thin_width = 0;
     if (params.base.backend == PoissonBackend::Open3DScreened && params.base.depth == 0)
       fp.base.depth = sheet_depth(sheet, params.base.scale, e, r.base_stats.depth);
     ReconstructionResult f;

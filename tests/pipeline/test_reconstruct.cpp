@@ -307,6 +307,103 @@ TEST(BaseSurface, AutomaticDepthFollowsThinWalls) {
   EXPECT_EQ(f.thin_fraction, -1.0);
 }
 
+// BaseSurfaceParams::thin_width: resolve_thin_features on two parallel square sheets t apart, as
+// a wall (normals away from each other) and as a slot (towards each other), against a width W.
+namespace {
+PointCloud two_sheets(double t, bool wall, int m = 60) {
+  PointCloud c;
+  c.P.resize(2 * m * m, 3);
+  c.N.resize(2 * m * m, 3);
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < m; ++b)
+      for (int k = 0; k < 2; ++k) {
+        const Eigen::Index i = 2 * (a * m + b) + k;
+        const double side = k == 0 ? 1.0 : -1.0;  // upper, lower sheet
+        c.P.row(i) << a / double(m), b / double(m), 0.5 * side * t;
+        c.N.row(i) << 0, 0, wall ? side : -side;
+      }
+  return c;
+}
+}  // namespace
+
+TEST(BaseSurface, ResolveThinFeaturesWidensWallsAndSlotsToTheWidth) {
+  const double t = 0.01, W = 0.05;  // sheets 0.6 of a spacing apart (1/60), width 3 spacings
+  for (const bool wall : {true, false}) {
+    const PointCloud c = two_sheets(t, wall);
+    int moved = -1;
+    const Points Q = resolve_thin_features(c, W, &moved);
+    ASSERT_EQ(Q.rows(), c.P.rows());
+    EXPECT_EQ(moved, c.P.rows());  // every ball (radius W) holds the other sheet: half its points
+    for (Eigen::Index i = 0; i < Q.rows(); ++i) {
+      // Only z moves, by (W - t) / 2: the sheets end up W apart, each on its own side.
+      EXPECT_EQ(Q(i, 0), c.P(i, 0));
+      EXPECT_EQ(Q(i, 1), c.P(i, 1));
+      EXPECT_NEAR(Q(i, 2), c.P(i, 2) > 0 ? 0.5 * W : -0.5 * W, 1e-12) << (wall ? "wall " : "slot ") << i;
+    }
+  }
+  // Sheets already W or more apart stay as they are.
+  for (const bool wall : {true, false}) {
+    const PointCloud c = two_sheets(0.06, wall);
+    int moved = -1;
+    const Points Q = resolve_thin_features(c, W, &moved);
+    EXPECT_EQ(moved, 0);
+    EXPECT_EQ((Q - c.P).cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+TEST(BaseSurface, ResolveThinFeaturesLeavesASheetWithStrayFlippedNormals) {
+  // One flat sheet with a tenth of its normals flipped (on lines 7 spacings apart). A correct point
+  // sees under a fifth of its ball facing the other way: no second sheet. A flipped point sees
+  // under a fifth facing its way: no sheet of its own. Nothing moves.
+  const int m = 61;
+  PointCloud c;
+  c.P.resize(m * m, 3);
+  c.N.resize(m * m, 3);
+  for (int a = 0; a < m; ++a)
+    for (int b = 0; b < m; ++b) {
+      c.P.row(a * m + b) << a / 60.0, b / 60.0, 0.0;
+      c.N.row(a * m + b) << 0, 0, (a + b) % 10 == 0 ? -1 : 1;
+    }
+  int moved = -1;
+  const double W = 0.1;  // 6 spacings
+  const Points Q = resolve_thin_features(c, W, &moved);
+  EXPECT_EQ(moved, 0);
+  EXPECT_EQ((Q - c.P).cwiseAbs().maxCoeff(), 0.0);
+  PointCloud bare;
+  bare.P = c.P;
+  EXPECT_THROW(resolve_thin_features(bare, W), InvalidInputError);
+  BaseSurfaceParams bad;
+  bad.thin_width = -1;
+  EXPECT_THROW(bad.validate(), InvalidInputError);
+}
+
+// At depth 6 (the sampling does not support 7) a hollow box whose wall is thinner than a cell
+// (0.012 against cells of 1.1 / 64 = 0.017) comes out of screened Poisson with its two sheets joined
+// or tunnelled; widened to 3 cells for the indicator function they come out as two closed spheres.
+TEST(BaseSurface, ThinWidthSeparatesTheSheetsOfAThinWall) {
+  const test::AnalyticShape shell =
+      test::hollow_box(Eigen::Vector3d::Constant(-0.5), Eigen::Vector3d::Constant(0.5), 0.012, "shell");
+  const gt::SurfaceSamples s = gt::sample_surface(shell.mesh, 50000, 5);
+  PointCloud c;
+  c.P = s.P;
+  c.N = s.N;
+  const double d = average_spacing(c.P, 6);
+  BaseSurfaceParams paper;
+  paper.thin_width = 0;
+  const BaseSurfaceResult off = base_surface(c, paper, d);
+  EXPECT_EQ(off.depth, 6);
+  EXPECT_EQ(off.thin_moved, 0);
+  const MeshCheck a = check_mesh(off.mesh);
+  EXPECT_FALSE(a.components == 2 && a.genus == 0) << "without it the sheets are not two spheres";
+  const BaseSurfaceResult on = base_surface(c, BaseSurfaceParams{}, d);  // thin_width 3
+  EXPECT_EQ(on.depth, 6);
+  EXPECT_GT(on.thin_moved, c.P.rows() / 2);
+  const MeshCheck b = check_mesh(on.mesh);
+  EXPECT_EQ(b.components, 2);
+  EXPECT_EQ(b.genus, 0) << "two spheres";
+  EXPECT_TRUE(b.closed());
+}
+
 // The sheet fallback's cloud: two copies at +-offset along the normal, the second with the normal
 // reversed; the same set of oriented points whatever the signs of the input normals.
 TEST(SheetFallback, ThickenedSheetIsIndependentOfTheNormalSigns) {
