@@ -130,6 +130,25 @@ TriangleMesh open3d_poisson(const PointCloud& cloud, const BaseSurfaceParams& p,
   return out;
 }
 
+// A second sheet's normals lie within this angle of antiparallel (step 1's filter angle).
+constexpr double kOppositeDeg = 30.0;
+
+// The points of the ball of radius `radius` about point i (into idx, d2) whose normals are within
+// 30 degrees of antiparallel to n_i, by their distance along n_i: behind the point (h < 0) or in front.
+void opposite_sheet(const PointCloud& cloud, const KdTree& tree, Eigen::Index i, double radius, std::vector<int>& idx,
+                    std::vector<double>& d2, std::vector<double>& behind, std::vector<double>& ahead) {
+  const double cos_opposite = std::cos(kOppositeDeg * M_PI / 180.0);
+  const Eigen::Vector3d p = cloud.P.row(i).transpose(), ni = cloud.N.row(i).transpose();
+  tree.radius(p, radius, idx, d2, false);
+  behind.clear();
+  ahead.clear();
+  for (int j : idx) {
+    if (cloud.N.row(j).dot(ni) >= -cos_opposite) continue;
+    const double h = (cloud.P.row(j).transpose() - p).dot(ni);
+    (h < 0 ? behind : ahead).push_back(std::abs(h));
+  }
+}
+
 }  // namespace
 
 double thin_feature_fraction(const PointCloud& cloud, double width, double radius, int stride) {
@@ -138,7 +157,6 @@ double thin_feature_fraction(const PointCloud& cloud, double width, double radiu
   const Eigen::Index n = cloud.P.rows();
   if (n == 0) return 0;
   const KdTree tree(cloud.P);
-  const double cos_opposite = std::cos(30.0 * M_PI / 180.0);
   std::vector<std::uint8_t> thin(static_cast<std::size_t>((n + stride - 1) / stride), 0);
 #pragma omp parallel
   {
@@ -146,16 +164,7 @@ double thin_feature_fraction(const PointCloud& cloud, double width, double radiu
     std::vector<double> d2, behind, ahead;
 #pragma omp for schedule(dynamic, 64)
     for (Eigen::Index t = 0; t < static_cast<Eigen::Index>(thin.size()); ++t) {
-      const Eigen::Index i = t * stride;
-      const Eigen::Vector3d p = cloud.P.row(i).transpose(), ni = cloud.N.row(i).transpose();
-      tree.radius(p, radius, idx, d2, false);
-      behind.clear();
-      ahead.clear();
-      for (int j : idx) {
-        if (cloud.N.row(j).dot(ni) >= -cos_opposite) continue;
-        const double h = (cloud.P.row(j).transpose() - p).dot(ni);
-        (h < 0 ? behind : ahead).push_back(std::abs(h));
-      }
+      opposite_sheet(cloud, tree, t * stride, radius, idx, d2, behind, ahead);
       const double need = 0.2 * static_cast<double>(idx.size());
       const auto median_below = [&](std::vector<double>& v) {
         if (static_cast<double>(v.size()) < need || v.empty()) return false;
@@ -176,13 +185,13 @@ Points resolve_thin_features(const PointCloud& cloud, double width, int* moved) 
   Points Q = cloud.P;
   if (moved) *moved = 0;
   if (n == 0 || !(width > 0)) return Q;
-  const double cos_opposite = std::cos(30.0 * M_PI / 180.0);
+  const double cos_opposite = std::cos(kOppositeDeg * M_PI / 180.0);
   // Candidates first: the points with at least one point facing the other way within `width`,
   // found in six bins of the points by the dominant axis (and sign) of their normal. A normal of
   // bin e lies within acos(1 / sqrt 3) of e, so one within 30 degrees of -n_i can only be in a bin
   // with e . -n_i >= cos(30 + 54.74 degrees); on thick parts these bins hold no point near p_i,
   // and the full ball is read only for the candidates (the same shifts, a fraction of the cost).
-  const double reach = std::cos(30.0 * M_PI / 180.0 + std::acos(1.0 / std::sqrt(3.0))) - 1e-9;
+  const double reach = std::cos(kOppositeDeg * M_PI / 180.0 + std::acos(1.0 / std::sqrt(3.0))) - 1e-9;
   std::vector<int> bin_rows[6];
   const auto bin_of = [](const Eigen::RowVector3d& m) {
     Eigen::Index a = 0;
@@ -222,15 +231,7 @@ Points resolve_thin_features(const PointCloud& cloud, double width, int* moved) 
 #pragma omp for schedule(dynamic, 64)
     for (Eigen::Index i = 0; i < n; ++i) {
       if (!candidate[static_cast<std::size_t>(i)]) continue;
-      const Eigen::Vector3d p = cloud.P.row(i).transpose(), ni = cloud.N.row(i).transpose();
-      tree.radius(p, width, idx, d2, false);
-      behind.clear();
-      ahead.clear();
-      for (int j : idx) {
-        if (cloud.N.row(j).dot(ni) >= -cos_opposite) continue;
-        const double h = (cloud.P.row(j).transpose() - p).dot(ni);
-        (h < 0 ? behind : ahead).push_back(std::abs(h));
-      }
+      opposite_sheet(cloud, tree, i, width, idx, d2, behind, ahead);
       // Two sheets: at least a fifth of the ball faces the other way, and at least a fifth faces
       // the point's way (a point of a thin wall or slot sees about half of each; a few scattered
       // flipped normals are no second sheet to a correct point, and a flipped point, whose ball
@@ -248,7 +249,7 @@ Points resolve_thin_features(const PointCloud& cloud, double width, int* moved) 
       if (!(std::min(wall, slot) < width)) continue;
       // A wall's sheets move apart outward (+n), a slot's away from the opening (-n).
       const double shift = 0.5 * (width - std::min(wall, slot));
-      Q.row(i) += (wall <= slot ? shift : -shift) * ni.transpose();
+      Q.row(i) += (wall <= slot ? shift : -shift) * cloud.N.row(i);
       ++count;
     }
   }

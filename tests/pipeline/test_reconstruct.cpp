@@ -253,15 +253,23 @@ TEST(BaseSurface, CgalBackendReconstructsTheSphere) {
   EXPECT_EQ(r.check.genus, 0);
 }
 
-// BaseSurfaceParams::depth 0 (automatic): thin_feature_fraction finds the points of a hollow box
-// whose wall is thinner than the width asked for, and none on a solid box.
-TEST(BaseSurface, ThinFeatureFractionOfAHollowAndASolidBox) {
+namespace {
+/// Area-uniform samples (exact normals, seed 5) of the box [-0.5, 0.5]^3 hollowed to a wall `t` thick.
+PointCloud hollow_box_cloud(double t, int n) {
   const test::AnalyticShape shell =
-      test::hollow_box(Eigen::Vector3d::Constant(-0.5), Eigen::Vector3d::Constant(0.5), 0.04, "shell");
-  const gt::SurfaceSamples s = gt::sample_surface(shell.mesh, 20000, 5);
+      test::hollow_box(Eigen::Vector3d::Constant(-0.5), Eigen::Vector3d::Constant(0.5), t, "shell");
+  const gt::SurfaceSamples s = gt::sample_surface(shell.mesh, n, 5);
   PointCloud c;
   c.P = s.P;
   c.N = s.N;
+  return c;
+}
+}  // namespace
+
+// BaseSurfaceParams::depth 0 (automatic): thin_feature_fraction finds the points of a hollow box
+// whose wall is thinner than the width asked for, and none on a solid box.
+TEST(BaseSurface, ThinFeatureFractionOfAHollowAndASolidBox) {
+  const PointCloud c = hollow_box_cloud(0.04, 20000);
   // Every point of the wall (all of them, but those within 0.1 of an edge whose ball sees the
   // perpendicular face too) has the other sheet 0.04 behind it.
   EXPECT_GT(thin_feature_fraction(c, 0.05, 0.1), 0.8);
@@ -273,7 +281,7 @@ TEST(BaseSurface, ThinFeatureFractionOfAHollowAndASolidBox) {
   d.N = t.N;
   EXPECT_EQ(thin_feature_fraction(d, 0.05, 0.1), 0.0);
   PointCloud bare;
-  bare.P = s.P;
+  bare.P = c.P;
   EXPECT_THROW(thin_feature_fraction(bare, 0.05, 0.1), InvalidInputError);
 }
 
@@ -286,12 +294,7 @@ TEST(BaseSurface, AutomaticDepthFollowsThinWalls) {
   PointCloud solid = test::cube_cloud(20000, 3, &delta);
   const BaseSurfaceResult a = base_surface(solid, BaseSurfaceParams{}, delta);
   EXPECT_EQ(a.depth, 6);
-  const test::AnalyticShape shell =
-      test::hollow_box(Eigen::Vector3d::Constant(-0.5), Eigen::Vector3d::Constant(0.5), 0.03, "shell");
-  const gt::SurfaceSamples s = gt::sample_surface(shell.mesh, 50000, 5);
-  PointCloud c;
-  c.P = s.P;
-  c.N = s.N;
+  const PointCloud c = hollow_box_cloud(0.03, 50000);
   const double d = average_spacing(c.P, 6);
   EXPECT_GT(d, 1.1 / 128);
   EXPECT_EQ(base_surface(c, BaseSurfaceParams{}, d).depth, 6);  // the sampling does not support 7
@@ -381,12 +384,7 @@ TEST(BaseSurface, ResolveThinFeaturesLeavesASheetWithStrayFlippedNormals) {
 // (0.012 against cells of 1.1 / 64 = 0.017) comes out of screened Poisson with its two sheets joined
 // or tunnelled; widened to 3 cells for the indicator function they come out as two closed spheres.
 TEST(BaseSurface, ThinWidthSeparatesTheSheetsOfAThinWall) {
-  const test::AnalyticShape shell =
-      test::hollow_box(Eigen::Vector3d::Constant(-0.5), Eigen::Vector3d::Constant(0.5), 0.012, "shell");
-  const gt::SurfaceSamples s = gt::sample_surface(shell.mesh, 50000, 5);
-  PointCloud c;
-  c.P = s.P;
-  c.N = s.N;
+  const PointCloud c = hollow_box_cloud(0.012, 50000);
   const double d = average_spacing(c.P, 6);
   BaseSurfaceParams paper;
   paper.thin_width = 0;
